@@ -29,6 +29,9 @@ Layout of a scenario file (every table except ``[profile]`` is optional)::
     monte_carlo_runs = 1000
     seed = 1979
 
+    [alignment]                       # how the navigator starts, see docs/alignment.md
+    mode = "truth"                    # "truth" (the thesis), "stationary" or "given"
+
     [[limits]]                        # one table per limit
     output = "horizontal_position"
     rate = "1 nmi/hr"                 # limit = max(rate * t, floor)
@@ -51,6 +54,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from linerr.alignment import Alignment, parse_alignment
 from linerr.errors import LinerrError, ScenarioError
 from linerr.limits import Limit
 from linerr.tomlfile import parse_toml_text, read_toml_file
@@ -94,6 +98,7 @@ _TOP_LEVEL = (
     "limits",
     "allocation",
     "structure",
+    "alignment",
 )
 
 
@@ -409,6 +414,10 @@ class Scenario:
     structure_raw : dict
         The optional ``[structure]`` table (structural modes, docs/structure.md); ``{}`` when
         absent. :meth:`structure` parses it.
+    alignment : linerr.alignment.Alignment
+        The ``[alignment]`` table: ``truth`` (default), ``stationary`` or ``given``
+        (docs/alignment.md); :meth:`budget`, :meth:`simulate`, :meth:`validate` and
+        :meth:`allocate` honour it.
     source : str
         Where the scenario came from (file path or ``bundled:NAME``).
     sha256 : str
@@ -426,6 +435,7 @@ class Scenario:
     sha256: str
     structure_raw: dict[str, Any] = field(default_factory=dict, repr=False)
     allocation_raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    alignment: Alignment = field(default_factory=Alignment)
 
     def earth(self) -> Any:
         """Return the :class:`linerr.earth.EarthModel` the scenario names."""
@@ -493,12 +503,15 @@ class Scenario:
 
     def simulator_options(self) -> dict[str, Any]:
         """Keyword options of :func:`linerr.nav.simulate` and :func:`linerr.nav.monte_carlo` that
-        the scenario sets: algorithm, navigation and output rates, vertical channel."""
+        the scenario sets: algorithm, navigation and output rates, vertical channel, and the
+        alignment when it is not ``truth``."""
         options: dict[str, Any] = {
             "algorithm": self.analysis.algorithm,
             "output_rate": self.analysis.output_rate,
             "vertical": self.vertical(),
         }
+        if self.alignment.mode != "truth":
+            options["alignment"] = self.alignment
         if self.analysis.algorithm != "exact":
             options["nav_rate"] = self.analysis.nav_rate
         return options
@@ -523,7 +536,11 @@ class Scenario:
 
         traj = self.trajectory(duration=duration) if trajectory is None else trajectory
         return error_budget(
-            traj, self.sensors(), output_rate=self.analysis.output_rate, vertical=self.vertical()
+            traj,
+            self.sensors(),
+            output_rate=self.analysis.output_rate,
+            vertical=self.vertical(),
+            alignment=None if self.alignment.mode == "truth" else self.alignment,
         )
 
     def simulate(
@@ -545,8 +562,11 @@ class Scenario:
         seed : int, optional
             Seed of the random terms (default ``analysis.seed``).
         **options
-            Passed on (``only``, ``scale``, ``algorithm``, ...); the scenario's algorithm, rates
-            and vertical channel are the defaults.
+            Passed on (``only``, ``scale``, ``algorithm``, ...); the scenario's algorithm, rates,
+            vertical channel and alignment are the defaults. A ``given`` alignment starts the
+            navigator with each initial error at +1 sigma (the deterministic reading, as every
+            sensor term at its signed tolerance) unless ``initial`` is passed or ``only``
+            selects sensor terms.
 
         Returns
         -------
@@ -558,6 +578,8 @@ class Scenario:
         kwargs = {**self.simulator_options(), **options}
         if kwargs.get("algorithm") == "exact":
             kwargs.pop("nav_rate", None)
+        if self.alignment.mode == "given" and "initial" not in kwargs and "only" not in kwargs:
+            kwargs["initial"] = self.alignment.init_tolerances()
         rng = self.analysis.seed if seed is None else seed
         return simulate(traj, self.sensors(), rng=rng, **kwargs)
 
@@ -674,6 +696,7 @@ def parse_scenario(
         sha256=hashlib.sha256(text.encode()).hexdigest(),
         structure_raw=_table(raw, "structure", where),
         allocation_raw=_table(raw, "allocation", where),
+        alignment=parse_alignment(_table(raw, "alignment", where), where),
     )
     # Validate the delegated sections now, so a bad scenario fails at load time, not mid-run.
     _check_work(scenario, where)

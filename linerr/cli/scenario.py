@@ -90,6 +90,7 @@ def scenario_check(scenario: str | None) -> None:
         f"{a.output_rate:g} Hz, algorithm {a.algorithm}, duration "
         + ("profile" if a.duration is None else f"{a.duration:g} s")
     )
+    echo(f"alignment  {sc.alignment.describe()}")
     echo(f"limits     {len(sc.limits)}")
     note_cut(sc, a.duration)
     echo("ok")

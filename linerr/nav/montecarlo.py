@@ -137,6 +137,9 @@ class MonteCarloJob:
         The selection passed to the sensors' draw (None: every source).
     draw_scale : dict or None
         Full source name -> factor passed to the draw (None: no scaling).
+    alignment : linerr.alignment.Alignment or None
+        ``stationary``: every run aligns on its own draw first; ``given``: every run draws its
+        initial errors N(0, sigma^2) (after the sensor draw). None: start at truth.
     """
 
     trajectory: LightTrajectory
@@ -152,6 +155,7 @@ class MonteCarloJob:
     scale: Any
     draw_only: tuple[str, ...] | None
     draw_scale: dict[str, float] | None
+    alignment: Any = None
 
     @property
     def output_step(self) -> int:
@@ -219,6 +223,7 @@ def make_job(
     only: str | Sequence[str] | None = None,
     scale: float | Mapping[str, float] | None = None,
     baro: BaroErrors | None = None,
+    alignment: Any = None,
 ) -> MonteCarloJob:
     """Check a Monte Carlo set-up once and pack it for :func:`run_chunk`.
 
@@ -230,8 +235,9 @@ def make_job(
         ideal sensors.
     seed : int
         Root seed, >= 0.
-    algorithm, output_rate, nav_rate, vertical, only, scale, baro
-        As in :func:`linerr.nav.simulate` (rates in Hz).
+    algorithm, output_rate, nav_rate, vertical, only, scale, baro, alignment
+        As in :func:`linerr.nav.simulate` (rates in Hz); a ``given`` alignment's initial errors
+        are drawn per run.
 
     Returns
     -------
@@ -271,6 +277,7 @@ def make_job(
         scale=scale,
         draw_only=draw_only,
         draw_scale=factors,
+        alignment=None if alignment is None or alignment.mode == "truth" else alignment,
     )
 
 
@@ -283,6 +290,10 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
     if job.sensors is not None:
         only = None if job.draw_only is None else list(job.draw_only)
         draw = make_draw(job.sensors, mode="random", rng=rng, only=only, scale=job.draw_scale)
+    initial = None
+    if job.alignment is not None and job.alignment.mode == "given":
+        sig = job.alignment.init_tolerances()
+        initial = dict(zip(sig, np.asarray(list(sig.values())) * rng.standard_normal(len(sig))))
     res = simulate(
         job.trajectory,
         job.sensors,
@@ -293,6 +304,8 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
         nav_rate=job.nav_rate,
         vertical=job.vertical,
         baro=job.baro,
+        alignment=job.alignment,
+        initial=initial,
     )
     for k, name in enumerate(OUTPUT_NAMES):
         out[k] = res.errors[name]
@@ -376,6 +389,7 @@ def monte_carlo(
     scale: float | Mapping[str, float] | None = None,
     baro: BaroErrors | None = None,
     chunk_size: int | None = None,
+    alignment: Any = None,
 ) -> MonteCarloResult:
     """Many nonlinear runs with random sensor-error draws, on a local process pool.
 
@@ -395,6 +409,8 @@ def monte_carlo(
         ``progress(done, total)`` after every chunk of runs.
     output_rate, nav_rate, vertical, only, scale, baro
         As in :func:`linerr.nav.simulate`.
+    alignment : linerr.alignment.Alignment, optional
+        As in :func:`make_job`.
     chunk_size : int, optional
         Runs per task (default: about 8 tasks per worker).
 
@@ -426,6 +442,7 @@ def monte_carlo(
         only=only,
         scale=scale,
         baro=baro,
+        alignment=alignment,
     )
     w = min(workers, n_runs)
     if chunk_size is None:

@@ -18,9 +18,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from linerr.attitude import (
+    dcm_from_euler,
     dcm_from_quat,
     euler_from_dcm,
+    euler_from_quat,
     quat_conjugate,
+    quat_from_dcm,
     quat_multiply,
     rotvec_from_quat,
     wrap_angle,
@@ -43,7 +46,9 @@ __all__ = [
     "DEFAULT_VERTICAL_TIME_CONSTANT",
     "EXACT_SENSOR_RATE",
     "BaroErrors",
+    "INITIAL_ERROR_NAMES",
     "TrajectoryLike",
+    "apply_initial_errors",
     "default_vertical",
     "loop_steps",
     "prepare_draw",
@@ -66,6 +71,75 @@ DEFAULT_VERTICAL_TIME_CONSTANT = 100.0
 """Default vertical-channel time constant (triple pole at -1/tau), s."""
 
 _RATE_RTOL = 1e-9  # relative tolerance on integer rate ratios (1)
+
+INITIAL_ERROR_NAMES: tuple[str, ...] = (
+    "init.attitude.roll",
+    "init.attitude.pitch",
+    "init.attitude.yaw",
+    "init.velocity.north",
+    "init.velocity.east",
+    "init.velocity.up",
+    "init.position.north",
+    "init.position.east",
+    "init.position.alt",
+)
+"""Names :func:`simulate` accepts in ``initial`` (Euler rad, NED-up m/s, ground m)."""
+
+
+def apply_initial_errors(
+    initial: Mapping[str, float],
+    earth: EarthModel,
+    q_nb: FloatArray,
+    vel_n: FloatArray,
+    lat: float,
+    lon: float,
+    alt: float,
+) -> tuple[FloatArray, FloatArray, float, float, float]:
+    """Navigator start state with initial errors added (see :func:`simulate`, ``initial``).
+
+    Parameters
+    ----------
+    initial : mapping of str to float
+        :data:`INITIAL_ERROR_NAMES` -> error, SI.
+    earth : EarthModel
+    q_nb : ndarray, shape (4,)
+        True attitude quaternion.
+    vel_n : ndarray, shape (3,)
+        True NED velocity, m/s.
+    lat, lon, alt : float
+        True position, rad and m.
+
+    Returns
+    -------
+    q_nb, vel_n, lat, lon, alt
+        The navigator's initial state.
+
+    Raises
+    ------
+    LinerrError
+        An unknown name or a non-finite value.
+    """
+    e = dict.fromkeys(INITIAL_ERROR_NAMES, 0.0)
+    for key, value in initial.items():
+        if key not in e:
+            raise LinerrError(
+                f"initial[{key!r}] is not an initial error; allowed: {', '.join(e)}"
+            )
+        v = float(value)
+        if not math.isfinite(v):
+            raise LinerrError(f"initial[{key!r}] = {value!r} is not allowed; it must be finite")
+        e[key] = v
+    d_eul = np.array([e["init.attitude.roll"], e["init.attitude.pitch"], e["init.attitude.yaw"]])
+    if d_eul.any():
+        eul = np.asarray(euler_from_quat(q_nb), dtype=float) + d_eul
+        q_nb = np.asarray(quat_from_dcm(dcm_from_euler(eul)), dtype=float)
+    vel = np.asarray(vel_n, dtype=float) + np.array(
+        [e["init.velocity.north"], e["init.velocity.east"], -e["init.velocity.up"]]
+    )
+    R_N, R_E = earth.radii(lat)
+    lat_new = lat + e["init.position.north"] / (float(R_N) + alt)
+    lon_new = lon + e["init.position.east"] / ((float(R_E) + alt) * math.cos(lat))
+    return q_nb, vel, lat_new, lon_new, alt + e["init.position.alt"]
 
 
 @dataclass(frozen=True)
@@ -319,6 +393,8 @@ def simulate(
     mode: str = "deterministic",
     baro: BaroErrors | None = None,
     structure: Any = None,
+    alignment: Any = None,
+    initial: Mapping[str, float] | None = None,
 ) -> SimulationResult:
     """Run the nonlinear strapdown navigator along a trajectory.
 
@@ -358,6 +434,17 @@ def simulate(
         ``sensed_increments(trajectory) -> (delta_theta, delta_v)``. The bending is added to the
         exact increments before the sensor models; truth stays the rigid body. Default None
         (rigid instruments; results unchanged).
+    alignment : linerr.alignment.Alignment, optional
+        A ``stationary`` alignment runs first (:func:`linerr.nav.align.aligned_attitude`: the
+        vehicle at rest at the start point, the same sensor models and draw, noise drawn from
+        ``rng`` after the flight's) and the navigator starts from the estimated attitude.
+        ``truth`` and ``given`` change nothing here (a ``given`` alignment's errors are passed
+        as ``initial``). Default None: start at truth.
+    initial : mapping of str to float, optional
+        Initial navigation errors (SI) by ``init.*`` source name (``init.attitude.roll`` /
+        ``pitch`` / ``yaw``: Euler-angle errors, rad; ``init.velocity.north`` / ``east`` /
+        ``up``: m/s; ``init.position.north`` / ``east``: ground distance, m;
+        ``init.position.alt``: m), on top of any alignment.
 
     Returns
     -------
@@ -382,6 +469,7 @@ def simulate(
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)
     names: tuple[str, ...] = ()
+    sset = None
     if not _is_ideal(sensor_set):
         sset = _load_sensor_set(sensor_set)
         if draw is None:
@@ -417,10 +505,23 @@ def simulate(
     lat0 = float(trajectory.lat[0])
     lon0 = float(trajectory.lon[0])
     q_cn = np.array([math.cos(0.5 * alpha0), 0.0, 0.0, -math.sin(0.5 * alpha0)])
-    q0 = np.asarray(quat_multiply(q_cn, np.asarray(trajectory.quat_nb[0], dtype=float)))
+    q_nb0 = np.asarray(trajectory.quat_nb[0], dtype=float)
+    if alignment is not None and alignment.mode == "stationary":
+        from linerr.nav.align import aligned_attitude
+
+        q_nb0 = np.asarray(
+            quat_from_dcm(aligned_attitude(trajectory, sset, draw, gen, alignment)), dtype=float
+        )
+    vel0 = np.asarray(trajectory.vel_n[0], dtype=float)
+    alt0 = float(trajectory.alt[0])
+    if initial:
+        q_nb0, vel0, lat0, lon0, alt0 = apply_initial_errors(
+            initial, earth, q_nb0, vel0, lat0, lon0, alt0
+        )
+    q0 = np.asarray(quat_multiply(q_cn, q_nb0))
     q0 = q0 / np.linalg.norm(q0)
     C_n_c0 = np.asarray(frames_C_n_c(alpha0))
-    v0 = C_n_c0.T @ np.asarray(trajectory.vel_n[0], dtype=float)
+    v0 = C_n_c0.T @ vel0
     C0 = np.ascontiguousarray(frames_C_e_c(lat0, lon0, alpha0), dtype=float)
 
     q_out, v_out, C_out, h_out = run_navigation(
@@ -433,7 +534,7 @@ def simulate(
         q0,
         np.ascontiguousarray(v0),
         C0,
-        float(trajectory.alt[0]),
+        alt0,
         pack_earth(earth),
         np.array([vc.k1, vc.k2, vc.k3]),
         h_ref,

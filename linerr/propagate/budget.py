@@ -89,11 +89,17 @@ class ErrorBudget:
     model : ErrorModel
     responses : Responses
     covariance : Covariance
+    alignment : linerr.alignment.Alignment or None
+        How the navigator was initialised (None: at truth, as before alignment existed).
+    alignment_map : linerr.propagate.alignment.AlignmentMap or None
+        The per-source initial attitude errors of a stationary alignment (None otherwise).
     """
 
     model: ErrorModel
     responses: Responses
     covariance: Covariance
+    alignment: Any = None
+    alignment_map: Any = None
 
     @property
     def time(self) -> FloatArray:
@@ -299,6 +305,7 @@ def error_budget(
     vertical: VerticalChannel | None = None,
     init_tolerances: Mapping[str, float] | None = None,
     inputs: Any | None = None,
+    alignment: Any = None,
 ) -> ErrorBudget:
     """Responses of every output to every source, covariance and budget along a trajectory.
 
@@ -315,16 +322,25 @@ def error_budget(
         Initial-condition one-sigma values (SI) by name or prefix (default 0: start at truth).
     inputs : ErrorInputs, optional
         Precomputed :func:`linerr.sensors.error_inputs` of the trajectory (skips that step).
+    alignment : linerr.alignment.Alignment, optional
+        ``stationary``: every sensor source's response includes the initial attitude error
+        the alignment leaves (:mod:`linerr.propagate.alignment`) and every noise source its
+        alignment residual; ``given``: its one-sigma values are the initial-condition
+        tolerances (``init_tolerances`` entries take precedence). Default: start at truth.
 
     Returns
     -------
     ErrorBudget
     """
     model = build_error_model(trajectory, output_rate=output_rate, vertical=vertical)
-    if inputs is None and sensor_set is not None:
-        from linerr.sensors import error_inputs, load_sensor_set
+    sset = None
+    if sensor_set is not None:
+        from linerr.sensors import load_sensor_set
 
         sset = load_sensor_set(sensor_set) if isinstance(sensor_set, str | dict) else sensor_set
+    if inputs is None and sset is not None:
+        from linerr.sensors import error_inputs
+
         n = model.n_samples
         inputs = error_inputs(
             np.asarray(trajectory.delta_theta)[:n],
@@ -332,9 +348,25 @@ def error_budget(
             1.0 / model.sensor_rate,
             sset,
         )
-    responses = propagate(model, inputs, init_tolerances=init_tolerances)
+    amap = None
+    if alignment is not None and alignment.mode == "given":
+        init_tolerances = {**alignment.init_tolerances(), **dict(init_tolerances or {})}
+    if alignment is not None and alignment.mode == "stationary" and sset is not None:
+        from linerr.propagate.alignment import alignment_map
+
+        amap = alignment_map(trajectory, sset, alignment)
+    from linerr.propagate.alignment import add_alignment_residuals, initial_states
+
+    responses = propagate(
+        model,
+        inputs,
+        init_tolerances=init_tolerances,
+        initial_state=initial_states(model, amap) or None,
+    )
     covariance = propagate_covariance_budget(model, inputs, responses)
-    result = ErrorBudget(model, responses, covariance)
+    if amap is not None:
+        covariance = add_alignment_residuals(model, covariance, amap)
+    result = ErrorBudget(model, responses, covariance, alignment, amap)
     validity = result.validity
     if not validity.valid:
         warnings.warn(validity.message(), LinearityWarning, stacklevel=2)

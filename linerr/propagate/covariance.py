@@ -17,7 +17,7 @@ the output variances; sources are independent, so the variances add.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -77,6 +77,11 @@ class Covariance:
     quant_names : tuple of str
     responses : Responses
         The deterministic responses.
+    align_state : ndarray, shape (n_align, K+1, 11)
+        Free response of each noise source's stationary-alignment residual at one sigma
+        (:func:`linerr.propagate.alignment.add_alignment_residuals`; its state covariance is
+        ``x x^T``, already included in :attr:`noise_variance`); empty without an alignment.
+    align_names : tuple of str
     """
 
     time: FloatArray
@@ -90,9 +95,12 @@ class Covariance:
     quant_state: FloatArray
     quant_names: tuple[str, ...]
     responses: Responses
+    align_state: FloatArray = field(default_factory=lambda: np.zeros((0, 0, N_STATES)))
+    align_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        for a in ("time", "sigma2", "noise_variance", "noise_cross", "white_state", "quant_state"):
+        fields = ("time", "sigma2", "noise_variance", "noise_cross", "white_state", "quant_state")
+        for a in (*fields, "align_state"):
             object.__setattr__(self, a, _readonly(getattr(self, a)))
 
     def _mask(self, only: Any) -> FloatArray:
@@ -205,6 +213,10 @@ class Covariance:
                 r0 = 0 if r.sources.sensors[s] == "gyro" else 3
                 u = self.quant_state[i, time_index]
                 P[r0 : r0 + 3, r0 : r0 + 3] += np.outer(u, u)
+        for i, n in enumerate(self.align_names):
+            if n in chosen:
+                x = self.align_state[i, time_index]
+                P = P + np.outer(x, x)
         return np.asarray(0.5 * (P + P.T))
 
 

@@ -277,6 +277,7 @@ def propagate(
     *,
     init_tolerances: Mapping[str, float] | None = None,
     sources: SourceTable | None = None,
+    initial_state: Mapping[str, FloatArray] | None = None,
 ) -> Responses:
     """Propagate the response of every output to every deterministic source.
 
@@ -291,6 +292,9 @@ def propagate(
         Initial-condition one-sigma values (SI) by name or prefix (default 0).
     sources : SourceTable, optional
         A prebuilt table (:func:`build_source_table`); built from ``inputs`` when omitted.
+    initial_state : mapping of str to ndarray, optional
+        Initial error state (11,) per unit of a constant source (its stationary-alignment part,
+        :func:`linerr.propagate.alignment.initial_states`); default zero.
 
     Returns
     -------
@@ -337,6 +341,10 @@ def propagate(
         )
     for i, n in enumerate(INIT_SOURCES):
         X0[:, names.index(n)] = model.init_map[:, i]
+    for n, x0 in (initial_state or {}).items():
+        if n not in names:
+            raise LinerrError(f"initial_state: {n!r} is not a deterministic source")
+        X0[:, names.index(n)] += np.asarray(x0, dtype=float)
     X, Y = propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
     check_finite(X, "state responses X", model.time)
     value = np.array([table.sign[i] * table.tolerance[i] for i in det])

@@ -318,6 +318,7 @@ def monte_carlo(
     only: str | Sequence[str] | None = None,
     scale: float | Mapping[str, float] | None = None,
     baro: BaroErrors | None = None,
+    alignment: Any = None,
 ) -> ChunkedMonteCarloResult:
     """Monte Carlo of the nonlinear simulator in chunks, on a local pool or a Dask cluster.
 
@@ -351,8 +352,8 @@ def monte_carlo(
         ``progress(done_runs, n_runs)`` in the calling process after every finished chunk (and
         once at the start when chunks were reused). An exception raised here stops the study;
         chunks already written stay.
-    output_rate, nav_rate, vertical, only, scale, baro
-        As in :func:`linerr.nav.simulate`.
+    output_rate, nav_rate, vertical, only, scale, baro, alignment
+        As in :func:`linerr.nav.simulate` (a ``given`` alignment's errors drawn per run).
 
     Returns
     -------
@@ -392,6 +393,7 @@ def monte_carlo(
         only=only,
         scale=scale,
         baro=baro,
+        alignment=alignment,
     )
     light = nav_job.trajectory
     sset = nav_job.sensors
@@ -422,6 +424,8 @@ def monte_carlo(
             "scale": dict(scale) if isinstance(scale, Mapping) else scale,
             "baro": None if baro is None else [baro.bias, baro.noise],
         }
+        if alignment is not None and alignment.mode != "truth":
+            params["alignment"] = alignment.to_dict()
         chunk_store = ChunkStore(
             store, kind="monte_carlo", params=params, n_chunks=len(ranges), resume=resume
         )
