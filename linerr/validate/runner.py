@@ -412,6 +412,10 @@ def run_validation(
     }
     if a.algorithm != "exact":
         sim_opts["nav_rate"] = a.nav_rate
+    align = getattr(sc, "alignment", None)
+    align = None if align is None or align.mode == "truth" else align
+    if align is not None:
+        sim_opts["alignment"] = align
     durs: list[float | None] = list(durations) if durations else [a.duration]
     for d in durs:
         if d is not None and not (np.isfinite(d) and d > 0):
@@ -439,7 +443,9 @@ def run_validation(
         t0 = _time.perf_counter()
         tr = sc.trajectory(duration=d)
         dur = float(tr.time[-1])
-        bud = error_budget(tr, ss, output_rate=a.output_rate, vertical=vertical)
+        bud = error_budget(
+            tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
+        )
         trajs[dur], budgets[dur] = tr, bud
         step(f"linear model, {dur:g} s")
         ideal_res = simulate(tr, None, **sim_opts)
@@ -473,7 +479,9 @@ def run_validation(
             tr_mc, bud_mc = trajs[first], budgets[first]
         else:
             tr_mc = sc.trajectory(duration=mc_duration)
-            bud_mc = error_budget(tr_mc, ss, output_rate=a.output_rate, vertical=vertical)
+            bud_mc = error_budget(
+                tr_mc, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
+            )
         mc_dur = float(tr_mc.time[-1])
         for seed in seeds:
             t1 = _time.perf_counter()
@@ -517,7 +525,9 @@ def run_validation(
                 if abs(k - d) < 1e-6:
                     return trajs[k], budgets[k]
             tr = sc.trajectory(duration=d)
-            return tr, error_budget(tr, ss, output_rate=a.output_rate, vertical=vertical)
+            return tr, error_budget(
+                tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
+            )
 
         tr30, b30 = budget_for(1800.0)
         _, b84 = budget_for(5040.0)
@@ -541,6 +551,7 @@ def run_validation(
             "sha256": sc.sha256,
             "sensor_set": getattr(ss, "name", ""),
             "algorithm": a.algorithm,
+            "alignment": (align.to_dict() if align is not None else {"mode": "truth"}),
             "n_deterministic_sources": len(deterministic_sources(ss)),
         },
         durations=tuple(trajs),
