@@ -67,7 +67,12 @@ ALIGNMENT_MODES: tuple[str, ...] = ("truth", "stationary", "given")
 GIVEN_KEYS: Mapping[str, tuple[str, tuple[str, ...], float, str]] = MappingProxyType(
     {
         # key: (quantity kind, initial-condition sources it sets, largest value SI, as text)
-        "tilt": ("angle", ("init.attitude.roll", "init.attitude.pitch"), math.radians(1.0), "1 deg"),
+        "tilt": (
+            "angle",
+            ("init.attitude.roll", "init.attitude.pitch"),
+            math.radians(1.0),
+            "1 deg",
+        ),
         "heading": ("angle", ("init.attitude.yaw",), math.radians(5.0), "5 deg"),
         "velocity": ("velocity", ("init.velocity.north", "init.velocity.east"), 10.0, "10 m/s"),
         "vertical_velocity": ("velocity", ("init.velocity.up",), 10.0, "10 m/s"),
@@ -108,9 +113,8 @@ class Alignment:
 
     def __post_init__(self) -> None:
         if self.mode not in ALIGNMENT_MODES:
-            raise LinerrError(
-                f"alignment.mode = {self.mode!r} is not known; allowed: {', '.join(ALIGNMENT_MODES)}"
-            )
+            allowed = ", ".join(ALIGNMENT_MODES)
+            raise LinerrError(f"alignment.mode = {self.mode!r} is not known; allowed: {allowed}")
         if self.mode == "stationary":
             if not (math.isfinite(self.duration) and self.duration > 0.0):
                 raise LinerrError(
@@ -216,9 +220,7 @@ def parse_alignment(table: Mapping[str, Any] | None, where: str = "") -> Alignme
     }[mode]
     for key in table:
         if key not in allowed:
-            raise _fail(
-                where, key, f"unknown key for mode {mode!r}; allowed: {', '.join(allowed)}"
-            )
+            raise _fail(where, key, f"unknown key for mode {mode!r}; allowed: {', '.join(allowed)}")
     if mode == "truth":
         return Alignment()
     if mode == "stationary":
@@ -314,7 +316,7 @@ def stationary_increments(
     """
     import numpy as np
 
-    n = int(round(float(duration) * float(sensor_rate)))
+    n = round(float(duration) * float(sensor_rate))
     if n < 1:
         raise LinerrError(
             f"alignment duration {duration!r} s is shorter than one sensor interval at "

@@ -29,10 +29,14 @@ def test_stationary_units_and_default_window() -> None:
 
 
 def test_given_sets_init_sources() -> None:
-    a = parse_alignment({"mode": "given", "tilt": "20 arcsec", "heading": "0.1 deg", "position": "30 m"})
+    a = parse_alignment(
+        {"mode": "given", "tilt": "20 arcsec", "heading": "0.1 deg", "position": "30 m"}
+    )
     tol = a.init_tolerances()
-    assert tol["init.attitude.roll"] == tol["init.attitude.pitch"] == pytest.approx(
-        math.radians(20 / 3600)
+    assert (
+        tol["init.attitude.roll"]
+        == tol["init.attitude.pitch"]
+        == pytest.approx(math.radians(20 / 3600))
     )
     assert tol["init.attitude.yaw"] == pytest.approx(math.radians(0.1))
     assert tol["init.position.north"] == tol["init.position.east"] == 30.0
@@ -42,18 +46,18 @@ def test_given_sets_init_sources() -> None:
 @pytest.mark.parametrize(
     ("table", "match"),
     [
-        ({"mode": "aligned"}, r"alignment\.mode: unknown mode 'aligned'; allowed: truth, stationary"),
+        ({"mode": "aligned"}, r"alignment\.mode: unknown mode 'aligned'; allowed: truth, sta"),
         ({"mode": "stationary"}, r"alignment\.duration: missing"),
         ({"mode": "stationary", "duration": 600}, r"alignment\.duration: .*unit"),
-        ({"mode": "stationary", "duration": "10 s"}, r"'10 s' is outside the range .* 30 s to 4 hr"),
+        ({"mode": "stationary", "duration": "10 s"}, r"'10 s' is outside the .* 30 s to 4 hr"),
         ({"mode": "stationary", "duration": "5 hr"}, r"outside the range"),
         ({"mode": "stationary", "duration": "10 ft"}, r"alignment\.duration"),
         (
             {"mode": "stationary", "duration": "5 min", "levelling_time": "6 min"},
             r"levelling_time: '6 min' must be .* at most the duration '5 min'",
         ),
-        ({"mode": "stationary", "duration": "5 min", "tilt": "1 deg"}, r"alignment\.tilt: unknown key"),
-        ({"mode": "truth", "duration": "5 min"}, r"alignment\.duration: unknown key for mode 'truth'"),
+        ({"mode": "stationary", "duration": "5 min", "tilt": "1 deg"}, r"tilt: unknown key"),
+        ({"mode": "truth", "duration": "5 min"}, r"duration: unknown key for mode 'truth'"),
         ({"mode": "given"}, r"'given' needs at least one of tilt, heading"),
         ({"mode": "given", "tilt": "2 deg"}, r"alignment\.tilt: '2 deg' is outside .* 0 to 1 deg"),
         ({"mode": "given", "heading": "-0.1 deg"}, r"alignment\.heading: .*outside"),
@@ -68,7 +72,7 @@ def test_bad_tables(table: dict, match: str) -> None:
 
 
 def test_bad_objects() -> None:
-    with pytest.raises(LinerrError, match="alignment.mode = 'x' is not known"):
+    with pytest.raises(LinerrError, match=r"alignment\.mode = 'x' is not known"):
         Alignment(mode="x")
     with pytest.raises(LinerrError, match="needs a positive duration"):
         Alignment(mode="stationary", duration=0.0)

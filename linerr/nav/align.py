@@ -155,5 +155,5 @@ def aligned_attitude(
 
         dth, dv = corrupt_increments(dth, dv, 1.0 / rate, sensor_set, draw, rng)
     f_n, w_n = stationary_reference(earth, lat0, alt0)
-    m = max(1, min(len(dth), int(round(alignment.levelling_time * rate))))
+    m = max(1, min(len(dth), round(alignment.levelling_time * rate)))
     return align_stationary(dth, dv, 1.0 / rate, f_n, w_n, levelling_samples=m)

@@ -293,7 +293,8 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
     initial = None
     if job.alignment is not None and job.alignment.mode == "given":
         sig = job.alignment.init_tolerances()
-        initial = dict(zip(sig, np.asarray(list(sig.values())) * rng.standard_normal(len(sig))))
+        normals = rng.standard_normal(len(sig))
+        initial = {k: v * float(z) for (k, v), z in zip(sig.items(), normals, strict=True)}
     res = simulate(
         job.trajectory,
         job.sensors,

@@ -45,8 +45,8 @@ __all__ = [
     "DEFAULT_NAV_RATE",
     "DEFAULT_VERTICAL_TIME_CONSTANT",
     "EXACT_SENSOR_RATE",
-    "BaroErrors",
     "INITIAL_ERROR_NAMES",
+    "BaroErrors",
     "TrajectoryLike",
     "apply_initial_errors",
     "default_vertical",
@@ -122,9 +122,7 @@ def apply_initial_errors(
     e = dict.fromkeys(INITIAL_ERROR_NAMES, 0.0)
     for key, value in initial.items():
         if key not in e:
-            raise LinerrError(
-                f"initial[{key!r}] is not an initial error; allowed: {', '.join(e)}"
-            )
+            raise LinerrError(f"initial[{key!r}] is not an initial error; allowed: {', '.join(e)}")
         v = float(value)
         if not math.isfinite(v):
             raise LinerrError(f"initial[{key!r}] = {value!r} is not allowed; it must be finite")

@@ -162,7 +162,7 @@ def alignment_map(trajectory: Any, sensor_set: Any, alignment: Alignment) -> Ali
     C = np.asarray(dcm_from_quat(np.asarray(trajectory.quat_nb[0], dtype=float)), dtype=float)
     dth, dv = stationary_increments(earth, lat0, alt0, C, alignment.duration, rate)
     n = len(dth)
-    m = max(1, min(n, int(round(alignment.levelling_time * rate))))
+    m = max(1, min(n, round(alignment.levelling_time * rate)))
     f_n, w_n = stationary_reference(earth, lat0, alt0)
     A_f, A_w = tilt_heading_map(f_n, w_n, C)
     E_inv = np.linalg.inv(euler_rate_matrix(_euler(trajectory)))

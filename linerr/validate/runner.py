@@ -443,9 +443,7 @@ def run_validation(
         t0 = _time.perf_counter()
         tr = sc.trajectory(duration=d)
         dur = float(tr.time[-1])
-        bud = error_budget(
-            tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
-        )
+        bud = error_budget(tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align)
         trajs[dur], budgets[dur] = tr, bud
         step(f"linear model, {dur:g} s")
         ideal_res = simulate(tr, None, **sim_opts)
@@ -516,6 +514,14 @@ def run_validation(
         seconds["analytic"] = _time.perf_counter() - t0
         step("analytic cases")
 
+    struct: list[StructuralCase] = []
+    if structure:
+        t0 = _time.perf_counter()
+        first = next(iter(trajs))
+        struct = run_structural_cases(trajs[first], sc.structure(), floors, vertical=vertical)
+        seconds["structure"] = _time.perf_counter() - t0
+        step("structural modes")
+
     claims: list[ThesisClaim] = []
     if use_thesis:
         t0 = _time.perf_counter()
@@ -532,17 +538,9 @@ def run_validation(
         tr30, b30 = budget_for(1800.0)
         _, b84 = budget_for(5040.0)
         limits = _spec_limits(sc)
-        claims = thesis_claims(b30, b84, tr30, limits)
+        claims = thesis_claims(b30, b84, tr30, limits, struct if structure else None)
         seconds["thesis"] = _time.perf_counter() - t0
         step("thesis comparison")
-
-    struct: list[StructuralCase] = []
-    if structure:
-        t0 = _time.perf_counter()
-        first = next(iter(trajs))
-        struct = run_structural_cases(trajs[first], sc.structure(), floors, vertical=vertical)
-        seconds["structure"] = _time.perf_counter() - t0
-        step("structural modes")
 
     return ValidationResult(
         scenario={

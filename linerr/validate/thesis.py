@@ -9,18 +9,22 @@ sentence says why; the common reasons are that the thesis's figures were read by
 different simulation (Draper Lab's F-4 6-DOF simulation with structural modes, whose profile
 timings, roll rates and climb rates are not given and were reconstructed for linerr), and that its
 sign conventions for the sensor terms are not stated.
+
+Each claim is a small function of a :class:`ClaimContext` returning its
+:class:`ThesisClaim` (none when the scenario lacks the terms it needs); :data:`CLAIMS` lists them
+in report order and :func:`thesis_claims` runs the table.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["THESIS_DIFFERENCE_NOTE", "ThesisClaim", "thesis_claims"]
+__all__ = ["CLAIMS", "THESIS_DIFFERENCE_NOTE", "ClaimContext", "ThesisClaim", "thesis_claims"]
 
 FloatArray = NDArray[np.float64]
 
@@ -101,51 +105,68 @@ def _has(budget: Any, prefix: str) -> bool:
     return any(n.startswith(prefix + ".") for n in budget.responses.names)
 
 
-def thesis_claims(
-    budget_30: Any, budget_84: Any | None, trajectory_30: Any, limits: Mapping[str, Any]
-) -> list[ThesisClaim]:
-    """Evaluate the thesis's claims.
+@dataclass
+class ClaimContext:
+    """What the claims are computed from (one per :func:`thesis_claims` call).
 
-    Parameters
+    Attributes
     ----------
     budget_30 : ErrorBudget
         The scenario's budget on the 30-min trajectory.
     budget_84 : ErrorBudget or None
-        The budget on the 84-min trajectory (claims on it are skipped when None).
-    trajectory_30 : Trajectory
-        For the segment spans (snap rolls, loiter).
-    limits : mapping
-        ``{"position_rate": m/s, "position_floor": m, "velocity": m/s}`` (the thesis's spec by
-        default: 1 nmi/hr, 0.1 nmi, 3 ft/s).
-
-    Returns
-    -------
-    list of ThesisClaim
+        The budget on the 84-min trajectory.
+    segments : list
+        The 30-min trajectory's segment spans (``label``, ``kind``, ``t_start``, ``t_end``).
+    v_lim, p_rate, p_floor : float
+        Velocity limit (m/s), horizontal-position rate (m/s) and floor (m) of the spec.
+    structure : sequence of StructuralCase or None
+        The validation's structural-mode cases (:func:`linerr.validate.run_structural_cases`),
+        None when they were not run.
     """
-    out: list[ThesisClaim] = []
-    b = budget_30
-    t = np.asarray(b.time)
-    v_lim = float(limits.get("velocity", 3.0 * FT))
-    p_rate = float(limits.get("position_rate", NMI / HOUR))
-    p_floor = float(limits.get("position_floor", 0.1 * NMI))
 
-    def case(name: str, bud: Any = b) -> dict[str, FloatArray]:
-        return {k: np.asarray(v) for k, v in bud.case(name).items()}
+    budget_30: Any
+    budget_84: Any | None
+    segments: list[Any]
+    v_lim: float
+    p_rate: float
+    p_floor: float
+    structure: Sequence[Any] | None = None
+    _cases: dict[tuple[int, str], dict[str, FloatArray]] = field(default_factory=dict, repr=False)
 
-    def meets(c: dict[str, FloatArray], tt: FloatArray) -> tuple[float, float, float]:
+    @property
+    def time(self) -> FloatArray:
+        """Output instants of the 30-min budget, s."""
+        return np.asarray(self.budget_30.time)
+
+    def case(self, name: str, bud: Any = None) -> dict[str, FloatArray]:
+        """A named combination (:meth:`ErrorBudget.case`) of the 30-min (or the given) budget,
+        computed once."""
+        bud = self.budget_30 if bud is None else bud
+        key = (id(bud), name)
+        if key not in self._cases:
+            self._cases[key] = {k: np.asarray(v) for k, v in bud.case(name).items()}
+        return self._cases[key]
+
+    def meets(self, c: dict[str, FloatArray], tt: FloatArray) -> tuple[float, float, float]:
+        """Peak horizontal velocity error (m/s), its ratio to the limit, and the largest ratio
+        of the horizontal position error to its limit."""
         vmax = max(float(np.max(np.abs(c["v_north"]))), float(np.max(np.abs(c["v_east"]))))
-        lim = np.maximum(p_rate * tt, p_floor)
+        lim = np.maximum(self.p_rate * tt, self.p_floor)
         pr = float(np.max(c["horizontal_position"] / lim))
-        return vmax, vmax / v_lim, pr
+        return vmax, vmax / self.v_lim, pr
 
-    def worst_time(c: dict[str, FloatArray], tt: FloatArray) -> float:
-        lim = np.maximum(p_rate * tt, p_floor)
+    def worst_time(self, c: dict[str, FloatArray], tt: FloatArray) -> float:
+        """Time (s) of the largest horizontal position error relative to its limit."""
+        lim = np.maximum(self.p_rate * tt, self.p_floor)
         return float(tt[int(np.argmax(c["horizontal_position"] / lim))])
 
-    segs = list(getattr(trajectory_30, "segments", ()))
-    if not (_has(b, "gyro") and _has(b, "accel")):
-        return out
 
+def _gyro_bias_ramps(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Gyro bias alone: the yaw ramp and the east-velocity ramp."""
+    b = ctx.budget_30
+    t = ctx.time
+    case = ctx.case
+    out: list[ThesisClaim] = []
     # 1. gyro bias: Euler angles ramp at the bias rate; yaw keeps ramping
     if _has(b, "gyro.bias"):
         c = case("gyro.bias")
@@ -193,6 +214,16 @@ def thesis_claims(
                 ),
             )
         )
+    return out
+
+
+def _gyro_group_dominance(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Which gyro term group dominates north velocity, yaw, roll and east velocity."""
+    b = ctx.budget_30
+    t = ctx.time
+    case = ctx.case
+    segs = ctx.segments
+    out: list[ThesisClaim] = []
     # 3. bias dominates north velocity; 4. misalignment dominates yaw, roll, v_east
     groups = [g for g in ("gyro.bias", "gyro.misalignment", "gyro.scale_factor") if _has(b, g)]
     if len(groups) >= 2:
@@ -247,6 +278,16 @@ def thesis_claims(
                     ),
                 )
             )
+    return out
+
+
+def _gyro_scale_factor_steps(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Gyro scale factor: the roll steps at the snap rolls."""
+    b = ctx.budget_30
+    t = ctx.time
+    case = ctx.case
+    segs = ctx.segments
+    out: list[ThesisClaim] = []
     # 5. scale factor roll steps at snap rolls
     rolls = [s for s in segs if s.kind == "snap_roll" and s.t_end + 2.0 <= t[-1]]
     if _has(b, "gyro.scale_factor") and rolls:
@@ -275,6 +316,13 @@ def thesis_claims(
                 "with the opposite sign; the thesis's 0.0019 deg was read from a plot.",
             )
         )
+    return out
+
+
+def _gyro_random_walk(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Gyro random walk: negligible?"""
+    b = ctx.budget_30
+    out: list[ThesisClaim] = []
     # 6. random walk negligible
     if _has(b, "gyro.random_walk") or any(
         n.startswith("gyro.random_walk.") for n in b.covariance.names
@@ -302,6 +350,17 @@ def thesis_claims(
                 ),
             )
         )
+    return out
+
+
+def _all_gyro_84min(ctx: ClaimContext) -> list[ThesisClaim]:
+    """All gyro errors at 84 min."""
+    case = ctx.case
+    v_lim = ctx.v_lim
+    p_rate = ctx.p_rate
+    p_floor = ctx.p_floor
+    budget_84 = ctx.budget_84
+    out: list[ThesisClaim] = []
     # 7. all gyro errors at 84 min
     if budget_84 is not None:
         t8 = np.asarray(budget_84.time)
@@ -341,6 +400,14 @@ def thesis_claims(
                 ),
             )
         )
+    return out
+
+
+def _accel_bias_dominant(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Accelerometer bias dominant, misalignment offsetting it."""
+    b = ctx.budget_30
+    case = ctx.case
+    out: list[ThesisClaim] = []
     # 8. accelerometer: bias dominant, misalignment offsets it in v_east (~1/6, opposite sign)
     if _has(b, "accel.bias") and _has(b, "accel.misalignment"):
         cb, cm = case("accel.bias"), case("accel.misalignment")
@@ -379,6 +446,16 @@ def thesis_claims(
                 "from the dynamics.",
             )
         )
+    return out
+
+
+def _accel_meets_spec(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Accelerometer errors alone meet the spec."""
+    t = ctx.time
+    case = ctx.case
+    meets = ctx.meets
+    worst_time = ctx.worst_time
+    out: list[ThesisClaim] = []
     # 9. accel errors alone meet the spec; 10. halving every error meets it; gyro > accel
     ca = case("accel")
     vmax, vr, pr = meets(ca, t)
@@ -400,6 +477,16 @@ def thesis_claims(
             ),
         )
     )
+    return out
+
+
+def _halved_meets_spec(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Every error halved meets the spec; gyro matters more than accel."""
+    t = ctx.time
+    case = ctx.case
+    meets = ctx.meets
+    out: list[ThesisClaim] = []
+    ca = case("accel")
     ch = case("all_halved")
     vmax, vr, pr = meets(ch, t)
     g_rms = _rms(case("gyro")["horizontal_position"])
@@ -428,6 +515,13 @@ def thesis_claims(
             ),
         )
     )
+    return out
+
+
+def _tables_iv_v(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Tables IV and V (percent change with a term group halved)."""
+    b = ctx.budget_30
+    out: list[ThesisClaim] = []
     # 11. Tables IV and V
     tables = b.thesis_tables()
     thesis_iv = {
@@ -505,16 +599,144 @@ def thesis_claims(
                 ),
             )
         )
-    out.append(
+    return out
+
+
+_THESIS_STRUCTURE_V_NORTH = -18.0 * FT  # m/s, about -18 ft/s after 30 min (ideal sensors)
+_THESIS_STRUCTURE_LAT = 3.6 * NMI  # m, about 3.6 nmi (the sign is not legible)
+
+
+def _structural_modes(ctx: ClaimContext) -> list[ThesisClaim]:
+    """Structural modes with ideal sensors: the structure module's result at the station."""
+    claim = (
+        "Structural modes with ideal sensors: north velocity error about -18 ft/s, latitude "
+        "error about 3.6 nmi after 30 min."
+    )
+    cases = {c.coupling: c for c in (ctx.structure or ())}
+    if "additive" not in cases:
+        return [
+            ThesisClaim(
+                "structural_modes",
+                claim,
+                "structural-mode cases not run (linerr validate runs them unless structure is off)",
+                {},
+                "not compared",
+                "The validation's structural-mode cases were not run, so this claim is not "
+                "compared.",
+            )
+        ]
+    add = cases["additive"]
+    numbers: dict[str, float] = {"station_m": float(add.station)}
+    for coupling, c in cases.items():
+        numbers[f"v_north_final_ft_s[{coupling}]"] = c.final["v_north"] / FT
+        numbers[f"lat_final_nmi[{coupling}]"] = c.final["lat"] / NMI
+        explained = c.explained.get("first", {}).get("lat")
+        if explained is not None:
+            numbers[f"lat_explained_first_order[{coupling}]"] = float(explained)
+    vn, lat = add.final["v_north"], add.final["lat"]
+    v1 = _factor_verdict(vn, _THESIS_STRUCTURE_V_NORTH)
+    v2 = _factor_verdict(abs(lat), _THESIS_STRUCTURE_LAT)
+    verdicts = (v1, v2)
+    if all(v == "agrees" for v in verdicts):
+        verdict = "agrees"
+    elif any(v in ("agrees", "same order") for v in verdicts):
+        verdict = "partly" if "agrees" in verdicts else "same order"
+    else:
+        verdict = "differs"
+    kin = cases.get("kinematic")
+    kin_text = (
+        f"; with the instruments turning with the local slope (kinematic coupling) it is "
+        f"{kin.final['v_north'] / FT:+.2g} ft/s and {kin.final['lat'] / NMI:+.2g} nmi"
+        if kin is not None
+        else ""
+    )
+    explained = add.explained.get("first", {}).get("lat")
+    expl_text = (
+        f"; the first-order linear bending inputs explain {100 * explained:.2f} % of its "
+        "latitude error"
+        if explained is not None
+        else ""
+    )
+    return [
         ThesisClaim(
             "structural_modes",
-            "Structural modes with ideal sensors: north velocity error about -18 ft/s, latitude "
-            "error about 3.6 nmi after 30 min.",
-            "not modelled by linerr (rigid-body trajectory)",
-            {},
-            "not compared",
-            "linerr's trajectories are rigid-body; the sensed structural motion of the thesis's "
-            "F-4 model is outside its scope, so this claim is not compared.",
+            claim,
+            f"linerr.structure: default fuselage modes sensed at {add.station:g} m aft of the "
+            "nose, bent run minus rigid run, ideal sensors (the validation's structural cases)",
+            numbers,
+            verdict,
+            f"With the thesis's rigid-body-plus-bending (additive) sensing the north velocity "
+            f"error is {vn / FT:+.2f} ft/s and the latitude error {lat / NMI:+.3f} nmi at the end"
+            + expl_text
+            + kin_text
+            + ". The additive error follows the first mode's slope at the instrument station, "
+            "small near the c.g. and changing sign across it (docs/structure.md); the thesis "
+            "gives neither its F-4 model's modes nor the instrument station, so its figures are "
+            "matched in kind (north velocity and latitude errors from bending alone, their size "
+            "set by the station), not in size.",
         )
+    ]
+
+
+ClaimFunction = Callable[[ClaimContext], list[ThesisClaim]]
+
+CLAIMS: tuple[ClaimFunction, ...] = (
+    _gyro_bias_ramps,
+    _gyro_group_dominance,
+    _gyro_scale_factor_steps,
+    _gyro_random_walk,
+    _all_gyro_84min,
+    _accel_bias_dominant,
+    _accel_meets_spec,
+    _halved_meets_spec,
+    _tables_iv_v,
+    _structural_modes,
+)
+"""The claim functions in report order; each returns its claims (none when the scenario lacks
+the terms it needs)."""
+
+
+def thesis_claims(
+    budget_30: Any,
+    budget_84: Any | None,
+    trajectory_30: Any,
+    limits: Mapping[str, Any],
+    structure: Sequence[Any] | None = None,
+) -> list[ThesisClaim]:
+    """Evaluate the thesis's claims (:data:`CLAIMS`).
+
+    Parameters
+    ----------
+    budget_30 : ErrorBudget
+        The scenario's budget on the 30-min trajectory.
+    budget_84 : ErrorBudget or None
+        The budget on the 84-min trajectory (claims on it are skipped when None).
+    trajectory_30 : Trajectory
+        For the segment spans (snap rolls, loiter).
+    limits : mapping
+        ``{"position_rate": m/s, "position_floor": m, "velocity": m/s}`` (the thesis's spec by
+        default: 1 nmi/hr, 0.1 nmi, 3 ft/s).
+    structure : sequence of StructuralCase, optional
+        The validation's structural-mode cases; the structural-modes claim compares them (it
+        says "not compared" without them).
+
+    Returns
+    -------
+    list of ThesisClaim
+        Empty when the budget lacks gyro or accelerometer terms.
+    """
+    if not (_has(budget_30, "gyro") and _has(budget_30, "accel")):
+        return []
+    ctx = ClaimContext(
+        budget_30=budget_30,
+        budget_84=budget_84,
+        segments=list(getattr(trajectory_30, "segments", ())),
+        v_lim=float(limits.get("velocity", 3.0 * FT)),
+        p_rate=float(limits.get("position_rate", NMI / HOUR)),
+        p_floor=float(limits.get("position_floor", 0.1 * NMI)),
+        structure=structure,
     )
+    out: list[ThesisClaim] = []
+    for claim in CLAIMS:
+        out.extend(claim(ctx))
     return out
