@@ -156,8 +156,14 @@ class Alignment:
                 f"stationary: {self.duration:g} s levelling and gyrocompassing at the start point "
                 f"(accelerometers averaged over the last {self.levelling_time:g} s)"
             )
-        parts = ", ".join(f"{k} {v:.6g}" for k, v in self.sigma.items() if v)
-        return f"given one-sigma initial errors (SI): {parts or 'none'}"
+        unit = {"angle": ("deg", 180.0 / math.pi), "velocity": ("m/s", 1.0), "length": ("m", 1.0)}
+        parts = []
+        for key, (kind, targets, _, _) in GIVEN_KEYS.items():
+            value = self.sigma.get(targets[0], 0.0)
+            if value:
+                name, factor = unit[kind]
+                parts.append(f"{key} {value * factor:.4g} {name}")
+        return f"given one-sigma initial errors: {', '.join(parts) or 'none'}"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (SI) for reports and JSON."""

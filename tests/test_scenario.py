@@ -276,3 +276,53 @@ def test_relative_sensor_set_resolves_against_the_scenario_file(
         0.5 * math.pi / 180 / 3600, rel=1e-12
     )
     assert sensors.source("accel.bias.x").tolerance == pytest.approx(20e-6 * 9.80665, rel=1e-12)
+
+
+# ------------------------------------------------------------------------------ [alignment]
+def _with_alignment(table: str) -> str:
+    return '[profile]\npreset = "thesis"\n[analysis]\nduration = "2 min"\n' + table
+
+
+def test_alignment_table_parsed(tmp_path) -> None:
+    from linerr.scenario import load_scenario
+
+    p = tmp_path / "a.toml"
+    p.write_text(_with_alignment('[alignment]\nmode = "stationary"\nduration = "5 min"\n'))
+    sc = load_scenario(p)
+    assert sc.alignment.mode == "stationary"
+    assert sc.alignment.duration == 300.0
+    assert sc.simulator_options()["alignment"] is sc.alignment
+
+
+def test_alignment_table_errors_name_the_file(tmp_path) -> None:
+    import pytest
+
+    from linerr.errors import ScenarioError
+    from linerr.scenario import load_scenario
+
+    p = tmp_path / "bad.toml"
+    p.write_text(_with_alignment('[alignment]\nmode = "stationary"\nduration = "5"\n'))
+    with pytest.raises(ScenarioError, match=r"bad\.toml: alignment\.duration: .*unit"):
+        load_scenario(p)
+    p.write_text('alignment = "stationary"\n' + _with_alignment(""))
+    with pytest.raises(ScenarioError, match=r"alignment: must be a table"):
+        load_scenario(p)
+
+
+def test_bundled_alignment_modes() -> None:
+    from linerr.scenario import bundled_scenario_names, load_scenario
+
+    assert "thesis-aligned" in bundled_scenario_names()
+    assert load_scenario("thesis").alignment.mode == "truth"
+    sc = load_scenario("thesis-aligned")
+    assert (sc.alignment.mode, sc.alignment.duration, sc.alignment.levelling_time) == (
+        "stationary",
+        600.0,
+        600.0,
+    )
+    # everything else is the thesis mission
+    th = load_scenario("thesis")
+    assert sc.analysis == th.analysis
+    assert sc.limits == th.limits
+    assert sc.sensors_raw == th.sensors_raw
+    assert sc.profile_raw == th.profile_raw

@@ -45,3 +45,27 @@ def test_readme_python_example_runs(tmp_path: Path, monkeypatch) -> None:
     namespace: dict[str, object] = {}
     exec(compile(blocks[0], "README.md", "exec"), namespace)
     assert len(blocks[0].strip().splitlines()) <= 12
+
+
+def test_budget_and_simulate_honour_a_given_alignment(tmp_path: Path) -> None:
+    """A ``given`` alignment: its one-sigma values are the budget's initial-condition
+    tolerances, and Scenario.simulate starts at +1 sigma of each (the deterministic reading)."""
+    p = tmp_path / "given.toml"
+    p.write_text(
+        '[profile]\npreset = "thesis"\n[sensors]\nset = "ideal"\n[analysis]\nduration = "2 min"\n'
+        '[alignment]\nmode = "given"\nheading = "0.1 deg"\nposition = "10 m"\n'
+    )
+    sc = load_scenario(p)
+    b = sc.budget()
+    src = b.responses.sources
+    assert src.tolerance[src.index("init.attitude.yaw")] == np.radians(0.1)
+    assert src.tolerance[src.index("init.position.east")] == 10.0
+    assert src.tolerance[src.index("init.velocity.north")] == 0.0
+    res = sc.simulate()
+    lin = b.responses.combine()
+    np.testing.assert_allclose(res.errors["yaw"][0], np.radians(0.1), rtol=1e-9)
+    # a 10 m position error at t = 0, ground distance
+    np.testing.assert_allclose(
+        res.errors["horizontal_position"][0], np.hypot(10.0, 10.0), rtol=1e-6
+    )
+    np.testing.assert_allclose(lin["horizontal_position"][0], np.hypot(10.0, 10.0), rtol=1e-9)

@@ -211,13 +211,17 @@ def simulate(
         data = mc.to_dict(units)
         _print_final(data["time_s"], data["std"], data["units"], f"{n_runs}-run sample sigma")
     else:
-        # random terms (random walk) of a single run come from the scenario's seed
+        # random terms (random walk) of a single run come from the scenario's seed; a given
+        # alignment starts the run with every initial error at +1 sigma (as Scenario.simulate)
+        if sc.alignment.mode == "given" and not only:
+            common["initial"] = sc.alignment.init_tolerances()
         result = run_simulation(
             traj, sensors, rng=sc.analysis.seed if seed is None else seed, **common
         )
         data = result.to_dict(units)
         _print_final(data["time_s"], data["errors"], data["units"], "error")
     data["scenario"] = {"name": sc.name, "source": sc.source, "sha256": sc.sha256}
+    data["alignment"] = sc.alignment.to_dict()
     if json_path is not None:
         write_json(json_path, data, field="--json")
         echo(f"written: {json_path}")

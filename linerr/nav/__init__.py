@@ -4,11 +4,13 @@ Public API: :func:`simulate` (one run), :func:`monte_carlo` (many random runs on
 the Monte Carlo engine that :mod:`linerr.scaleout` and the validation build on (:func:`make_job`,
 :func:`run_chunk`, :func:`run_seed`, :class:`MonteCarloJob`, :class:`MonteCarloChunk`,
 :class:`LightTrajectory`), the result objects :class:`SimulationResult` and
-:class:`MonteCarloResult`, and :class:`BaroErrors`.
+:class:`MonteCarloResult`, :class:`BaroErrors`, and the stationary alignment
+(:func:`align_stationary`, :func:`aligned_attitude`, docs/alignment.md).
 """
 
 from __future__ import annotations
 
+from linerr.nav.align import align_stationary, aligned_attitude
 from linerr.nav.montecarlo import (
     DEFAULT_WORKERS,
     LightTrajectory,
@@ -52,6 +54,8 @@ __all__ = [
     "MonteCarloJob",
     "MonteCarloResult",
     "SimulationResult",
+    "align_stationary",
+    "aligned_attitude",
     "default_vertical",
     "make_job",
     "monte_carlo",

@@ -158,3 +158,54 @@ def test_noise_residual_monte_carlo(thesis_trajectory: Any) -> None:
     hi = math.sqrt(stats.chi2.ppf(0.995, n_runs - 1) / (n_runs - 1))
     ratio = s / sigma
     assert np.all((ratio > lo) & (ratio < hi)), ratio
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("init.attitude.roll", 1e-4),
+        ("init.attitude.pitch", -1e-4),
+        ("init.attitude.yaw", 1e-3),
+        ("init.velocity.north", 0.1),
+        ("init.velocity.east", -0.1),
+        ("init.position.north", 30.0),
+        ("init.position.east", -30.0),
+    ],
+)
+def test_given_initial_errors_linear_vs_nonlinear(
+    name: str, value: float, thesis_scenario: Any, thesis_trajectory: Any
+) -> None:
+    """The simulator's initial errors (a ``given`` alignment) against the linear model's
+    initial-condition sources, 30-min mission, to the validation's NRMS bars."""
+    from linerr.nav import simulate
+    from linerr.propagate import error_budget
+    from linerr.validate.cases import difference, nonlinear_outputs
+    from linerr.validate.metrics import compare, noise_floors
+
+    opts = thesis_scenario.simulator_options()
+    b = error_budget(
+        thesis_trajectory, None, vertical=opts["vertical"], init_tolerances={name: abs(value)}
+    )
+    ideal = nonlinear_outputs(simulate(thesis_trajectory, None, **opts))
+    res = simulate(thesis_trajectory, None, initial={name: value}, **opts)
+    nl = difference(nonlinear_outputs(res), ideal)
+    lin = b.responses.combine(values={name: value})
+    floors = noise_floors(thesis_scenario.sensors(), thesis_trajectory.earth)
+    n = len(res.time_s)
+    scored = 0
+    for o, key in (("yaw", "yaw"), ("v_north", "v_north"), ("lat", "north"), ("lon", "east")):
+        c = compare(lin[key][:n], nl[o], floors[o])
+        if c.scored:
+            scored += 1
+            assert c.nrms <= NRMS_BAR[OUTPUT_CLASS[o]], (name, o, c.nrms)
+    assert scored >= 1
+
+
+def test_bad_initial_error_name(thesis_trajectory: Any) -> None:
+    from linerr.errors import LinerrError
+    from linerr.nav import simulate
+
+    with pytest.raises(LinerrError, match=r"initial\['init.attitude.heading'\] is not an initial"):
+        simulate(thesis_trajectory, None, initial={"init.attitude.heading": 1e-3})
+    with pytest.raises(LinerrError, match=r"initial\['init.velocity.up'\] = nan"):
+        simulate(thesis_trajectory, None, initial={"init.velocity.up": float("nan")})
