@@ -58,7 +58,10 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
         noise sources: every white-noise (random walk) and quantization term with a nonzero
         tolerance, as decidable noise groups (their output variances and north-east covariance
         per unit squared density: a variance scales with the square of its density or pulse
-        weight, :mod:`linerr.propagate.covariance`).
+        weight, :mod:`linerr.propagate.covariance`). The one-sigma initial errors of a
+        ``given`` alignment (``init.*`` sources) are not decided: their variance is a fixed part
+        of the noise variance. A ``stationary`` alignment needs nothing here: its part is in
+        every sensor source's response and noise variance already.
     """
     from linerr.errormodel.layout import LINEAR_OUTPUTS
 
@@ -82,13 +85,20 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
         units.append(sensor_set.source(name).display_unit if name in sensor_set else "")
     unit_response = np.ascontiguousarray(r.linear[:, rows, :][:, :, cols])
     n_t = len(r.time)
+    fixed_var = np.zeros((n_t, len(rows)))
+    fixed_cross = np.zeros(n_t)
+    for c, name in enumerate(r.names):  # a given alignment's one-sigma initial errors: a fixed,
+        i = r.sources.index(name)  # zero-mean variance (not decided; like a noise term)
+        tol = float(r.sources.tolerance[i])
+        if r.sources.kinds[i] == "init" and tol > 0.0:
+            y = r.linear[:, rows, c] * tol
+            fixed_var += y**2
+            fixed_cross += y[:, 2] * y[:, 3]
     noise_names: list[str] = []
     noise_nominal: list[float] = []
     noise_units: list[str] = []
     unit_var: list[Array] = []
     unit_cross: list[Array] = []
-    fixed_var = np.zeros((n_t, len(rows)))
-    fixed_cross = np.zeros(n_t)
     for k, i in enumerate(cov.noise_index):
         name = cov.names[i]
         tol = float(r.sources.tolerance[r.sources.index(name)])
