@@ -437,6 +437,26 @@ class Scenario:
     allocation_raw: dict[str, Any] = field(default_factory=dict, repr=False)
     alignment: Alignment = field(default_factory=Alignment)
 
+    def with_alignment(self, alignment: Alignment | Mapping[str, Any]) -> Scenario:
+        """The same scenario with another alignment (for example the thesis both ways).
+
+        Parameters
+        ----------
+        alignment : Alignment or mapping
+            An :class:`~linerr.alignment.Alignment`, or an ``[alignment]`` table as written
+            (``{"mode": "stationary", "duration": "10 min"}``), validated as at load time.
+
+        Returns
+        -------
+        Scenario
+            A copy; its ``sha256`` still identifies the file it came from.
+        """
+        import dataclasses
+
+        if not isinstance(alignment, Alignment):
+            alignment = parse_alignment(alignment, self.source)
+        return dataclasses.replace(self, alignment=alignment)
+
     def earth(self) -> Any:
         """Return the :class:`linerr.earth.EarthModel` the scenario names."""
         from linerr.earth import get_earth

@@ -326,3 +326,17 @@ def test_bundled_alignment_modes() -> None:
     assert sc.limits == th.limits
     assert sc.sensors_raw == th.sensors_raw
     assert sc.profile_raw == th.profile_raw
+
+
+def test_with_alignment() -> None:
+    import pytest
+
+    from linerr.errors import ScenarioError
+    from linerr.scenario import load_scenario
+
+    th = load_scenario("thesis")
+    al = th.with_alignment({"mode": "stationary", "duration": "10 min"})
+    assert al.alignment == load_scenario("thesis-aligned").alignment
+    assert th.alignment.mode == "truth"  # the original is unchanged
+    with pytest.raises(ScenarioError, match=r"bundled:thesis: alignment\.duration: missing"):
+        th.with_alignment({"mode": "stationary"})

@@ -136,7 +136,8 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
     L.append(f"# linerr validation report: {sc['name']}\n")
     L.append(
         f"Scenario `{sc['source']}` (sha256 {sc['sha256'][:12]}), sensor set "
-        f"`{sc['sensor_set']}`, algorithm `{sc['algorithm']}`. Overall: "
+        f"`{sc['sensor_set']}`, algorithm `{sc['algorithm']}`, alignment "
+        f"`{sc.get('alignment', {}).get('mode', 'truth')}`. Overall: "
         f"**{'PASS' if s['passed'] else 'FAIL'}**.\n"
     )
     L.append("## Summary\n")
