@@ -185,8 +185,9 @@ class ErrorBudget:
             sigma, all sources);
             ``cases_final`` (named case -> output -> value); ``cep_final``, ``cep_rate_final``
             (per hour), ``cep_circular_final``; ``sensitivity`` (list of tables); ``at_time_s``
-            (the reporting instant of every ``*_final`` value); with ``histories``: ``sigma``
-            and ``cases`` (output -> list).
+            (the reporting instant of every ``*_final`` value); ``alignment`` (its mode and
+            parameters, :meth:`linerr.alignment.Alignment.to_dict`); with ``histories``:
+            ``sigma`` and ``cases`` (output -> list).
         """
         if not isinstance(every, int) or every < 1:
             raise LinerrError(f"every = {every!r} is not allowed; it must be an integer >= 1")
@@ -283,6 +284,7 @@ class ErrorBudget:
                 "k2": self.model.vertical.k2,
                 "k3": self.model.vertical.k3,
             },
+            "alignment": {"mode": "truth"} if self.alignment is None else self.alignment.to_dict(),
         }
         if histories:
             sg = ground(cov.sigma())
