@@ -99,6 +99,7 @@ _TOP_LEVEL = (
     "allocation",
     "structure",
     "alignment",
+    "gravity",
 )
 
 
@@ -418,6 +419,9 @@ class Scenario:
         The ``[alignment]`` table: ``truth`` (default), ``stationary`` or ``given``
         (docs/alignment.md); :meth:`budget`, :meth:`simulate`, :meth:`validate` and
         :meth:`allocate` honour it.
+    gravity_raw : dict
+        The optional ``[gravity]`` table (gravity anomaly and deflection of the vertical,
+        :mod:`linerr.gravity`); ``{}`` when absent (no disturbance). :meth:`gravity` parses it.
     source : str
         Where the scenario came from (file path or ``bundled:NAME``).
     sha256 : str
@@ -436,6 +440,7 @@ class Scenario:
     structure_raw: dict[str, Any] = field(default_factory=dict, repr=False)
     allocation_raw: dict[str, Any] = field(default_factory=dict, repr=False)
     alignment: Alignment = field(default_factory=Alignment)
+    gravity_raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     def with_alignment(self, alignment: Alignment | Mapping[str, Any]) -> Scenario:
         """The same scenario with another alignment (for example the thesis both ways).
@@ -474,6 +479,13 @@ class Scenario:
         from linerr.sensors import load_sensor_set
 
         return load_sensor_set(self.sensors_raw, where=f"{self.source}: sensors")
+
+    def gravity(self) -> Any:
+        """The gravity disturbance of the ``[gravity]`` table
+        (:class:`linerr.gravity.GravityDisturbance`), or None when the table is absent."""
+        from linerr.gravity import parse_gravity
+
+        return parse_gravity(self.gravity_raw or None, where=f"{self.source}: gravity")
 
     def structure(self) -> dict[str, Any]:
         """The parsed ``[structure]`` table (:func:`linerr.structure.parse_structure`).
@@ -524,7 +536,8 @@ class Scenario:
     def simulator_options(self) -> dict[str, Any]:
         """Keyword options of :func:`linerr.nav.simulate` and :func:`linerr.nav.monte_carlo` that
         the scenario sets: algorithm, navigation and output rates, vertical channel, and the
-        alignment when it is not ``truth``."""
+        alignment when it is not ``truth``, and the gravity disturbance (``gravity``, only when
+        the scenario has a ``[gravity]`` table)."""
         options: dict[str, Any] = {
             "algorithm": self.analysis.algorithm,
             "output_rate": self.analysis.output_rate,
@@ -534,6 +547,9 @@ class Scenario:
             options["alignment"] = self.alignment
         if self.analysis.algorithm != "exact":
             options["nav_rate"] = self.analysis.nav_rate
+        gravity = self.gravity()
+        if gravity is not None:
+            options["gravity"] = gravity
         return options
 
     def budget(self, *, duration: float | None = None, trajectory: Any = None) -> Any:
@@ -561,6 +577,7 @@ class Scenario:
             output_rate=self.analysis.output_rate,
             vertical=self.vertical(),
             alignment=None if self.alignment.mode == "truth" else self.alignment,
+            gravity=self.gravity(),
         )
 
     def simulate(
@@ -717,6 +734,7 @@ def parse_scenario(
         structure_raw=_table(raw, "structure", where),
         allocation_raw=_table(raw, "allocation", where),
         alignment=parse_alignment(_table(raw, "alignment", where), where),
+        gravity_raw=_table(raw, "gravity", where),
     )
     # Validate the delegated sections now, so a bad scenario fails at load time, not mid-run.
     _check_work(scenario, where)
@@ -724,6 +742,7 @@ def parse_scenario(
     scenario.sensors()
     if scenario.structure_raw:
         scenario.structure()
+    scenario.gravity()
     _check_allocation(scenario.allocation_raw, where)
     return scenario
 

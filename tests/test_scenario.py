@@ -340,3 +340,34 @@ def test_with_alignment() -> None:
     assert th.alignment.mode == "truth"  # the original is unchanged
     with pytest.raises(ScenarioError, match=r"bundled:thesis: alignment\.duration: missing"):
         th.with_alignment({"mode": "stationary"})
+
+
+# ------------------------------------------------------------------ the [gravity] table
+def test_gravity_table_is_optional_and_parsed() -> None:
+    from linerr.gravity import TYPICAL
+
+    assert parse_scenario(thesis_raw()).gravity() is None
+    raw = thesis_raw()
+    raw["gravity"] = dict(TYPICAL)
+    sc = parse_scenario(raw)
+    g = sc.gravity()
+    assert g is not None
+    assert g.anomaly == pytest.approx(30e-5, rel=1e-12)
+    assert sc.simulator_options()["gravity"] == g
+    assert "gravity" not in parse_scenario(thesis_raw()).simulator_options()
+
+
+@pytest.mark.parametrize(
+    ("table", "match"),
+    [
+        ({"anomaly": "30 mGal"}, r"gravity\.anomaly: needs anomaly_correlation_distance"),
+        ({"anomaly": "30", "anomaly_correlation_distance": "20 nmi"}, r"gravity\.anomaly"),
+        ({"deflection": "-5 arcsec", "deflection_correlation_distance": "9 km"}, "negative"),
+        ({"anomaly_rms": "30 mGal"}, 'unknown key "anomaly_rms"'),
+    ],
+)
+def test_bad_gravity_table_fails_at_load(table: dict[str, Any], match: str) -> None:
+    raw = thesis_raw()
+    raw["gravity"] = table
+    with pytest.raises(LinerrError, match=match):
+        parse_scenario(raw, source="my.toml")

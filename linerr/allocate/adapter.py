@@ -55,12 +55,13 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
     ResponseTable
         Outputs ``v_north``, ``v_east`` (m/s) and ``pos_north``, ``pos_east`` (ground distance,
         m); sources: the deterministic terms with a nonzero tolerance, per-unit responses in SI;
-        noise sources: every white-noise (random walk) and quantization term with a nonzero
-        tolerance, as decidable noise groups (their output variances and north-east covariance
-        per unit squared density: a variance scales with the square of its density or pulse
-        weight, :mod:`linerr.propagate.covariance`). The one-sigma initial errors of a
-        ``given`` alignment (``init.*`` sources) are not decided: their variance is a fixed part
-        of the noise variance. A ``stationary`` alignment needs nothing here: its part is in
+        noise sources: every white-noise (random walk), Gauss-Markov (bias instability) and
+        quantization term with a nonzero tolerance, as decidable noise groups (their output
+        variances and north-east covariance per unit squared density, one sigma or pulse
+        weight: a variance scales with its square, :mod:`linerr.propagate.covariance`). The
+        gravity disturbance is the environment, not a choice: its variance is a fixed part of
+        the noise variance, as are the one-sigma initial errors of a ``given`` alignment
+        (``init.*`` sources). A ``stationary`` alignment needs nothing here: its part is in
         every sensor source's response and noise variance already.
     """
     from linerr.errormodel.layout import LINEAR_OUTPUTS
@@ -103,7 +104,10 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
         name = cov.names[i]
         tol = float(r.sources.tolerance[r.sources.index(name)])
         var = np.asarray(cov.noise_variance[k][:, rows])
-        if tol <= 0.0:  # a source switched off contributes nothing; keep it out of the table
+        environment = r.sources.sensors[r.sources.index(name)] == "gravity"
+        # a source switched off contributes nothing, and the gravity field is not bought: both
+        # stay out of the decision variables (the field's variance is a fixed part of the limit)
+        if tol <= 0.0 or environment:
             fixed_var += var
             fixed_cross += np.asarray(cov.noise_cross[k])
             continue
@@ -196,6 +200,10 @@ def nonlinear_verifier(
     """
     from linerr.nav import simulate
     from linerr.sensors import Draw
+
+    # the deterministic form has no random terms: the gravity disturbance (a random field) is
+    # left to the Monte Carlo check, like the noise terms
+    simulate_options = {k: v for k, v in simulate_options.items() if k != "gravity"}
 
     def run(tolerances: Mapping[str, float]) -> dict[str, Array]:
         # a lag's time constant has no sign: it stays positive whatever the worst-case signs say

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -75,6 +76,7 @@ def budget(
         ["group", *[f"{o} [{unit_map[o]}]" for o in outputs]],
         [[label, *[f"{vals[o]:.4g}" for o in outputs]] for label, vals in rows],
     )
+    _print_random_groups(data, outputs, unit_map, shown)
     echo(
         f"CEP {data['cep_final']:.4g} {data['cep_unit']}, CEP rate "
         f"{data['cep_rate_final']:.4g} {data['cep_rate_unit']} (exact elliptical, at t = "
@@ -96,3 +98,31 @@ def budget(
     if json_path is not None:
         write_json(json_path, data, field="--json")
         echo(f"written: {json_path}")
+
+
+_RANDOM_KINDS = ("white_noise", "gauss_markov", "quantization")
+
+
+def _print_random_groups(
+    data: dict[str, Any], outputs: tuple[str, ...], unit_map: dict[str, str], shown: float
+) -> None:
+    """One-sigma contribution of each random term group (random walk, Gauss-Markov bias
+    instability and gravity, quantization): the budget rows that have no deterministic value."""
+    import math
+
+    groups: dict[str, list[str]] = {}
+    for src in data["sources"]:
+        if src["kind"] in _RANDOM_KINDS and src["tolerance_si"] > 0.0:
+            groups.setdefault(src["name"].rsplit(".", 1)[0], []).append(src["name"])
+    if not groups:
+        return
+    budget = data["budget_final"]
+
+    def rss(names: list[str], o: str) -> float:
+        return math.sqrt(sum((budget[n][o] or 0.0) ** 2 for n in names))
+
+    print_table(
+        f"random terms at t = {shown:.0f} s: one-sigma contribution of each group",
+        ["group", *[f"{o} [{unit_map[o]}]" for o in outputs]],
+        [[g, *[f"{rss(names, o):.4g}" for o in outputs]] for g, names in groups.items()],
+    )

@@ -92,5 +92,8 @@ def scenario_check(scenario: str | None) -> None:
     )
     echo(f"alignment  {sc.alignment.describe()}")
     echo(f"limits     {len(sc.limits)}")
+    gravity = sc.gravity()
+    if gravity is not None:
+        echo(f"gravity    {', '.join(gravity.active_sources)} (first-order Markov in distance)")
     note_cut(sc, a.duration)
     echo("ok")

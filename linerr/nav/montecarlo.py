@@ -140,6 +140,8 @@ class MonteCarloJob:
     alignment : linerr.alignment.Alignment or None
         ``stationary``: every run aligns on its own draw first; ``given``: every run draws its
         initial errors N(0, sigma^2) (after the sensor draw). None: start at truth.
+    gravity : GravityDisturbance or None
+        Gravity anomaly and deflection of the vertical drawn in every run (:mod:`linerr.gravity`).
     """
 
     trajectory: LightTrajectory
@@ -156,6 +158,7 @@ class MonteCarloJob:
     draw_only: tuple[str, ...] | None
     draw_scale: dict[str, float] | None
     alignment: Any = None
+    gravity: Any = None
 
     @property
     def output_step(self) -> int:
@@ -224,6 +227,7 @@ def make_job(
     scale: float | Mapping[str, float] | None = None,
     baro: BaroErrors | None = None,
     alignment: Any = None,
+    gravity: Any = None,
 ) -> MonteCarloJob:
     """Check a Monte Carlo set-up once and pack it for :func:`run_chunk`.
 
@@ -235,7 +239,7 @@ def make_job(
         ideal sensors.
     seed : int
         Root seed, >= 0.
-    algorithm, output_rate, nav_rate, vertical, only, scale, baro, alignment
+    algorithm, output_rate, nav_rate, vertical, only, scale, baro, alignment, gravity
         As in :func:`linerr.nav.simulate` (rates in Hz); a ``given`` alignment's initial errors
         are drawn per run.
 
@@ -278,6 +282,7 @@ def make_job(
         draw_only=draw_only,
         draw_scale=factors,
         alignment=None if alignment is None or alignment.mode == "truth" else alignment,
+        gravity=gravity,
     )
 
 
@@ -307,6 +312,7 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
         baro=job.baro,
         alignment=job.alignment,
         initial=initial,
+        gravity=job.gravity,
     )
     for k, name in enumerate(OUTPUT_NAMES):
         out[k] = res.errors[name]
@@ -391,6 +397,7 @@ def monte_carlo(
     baro: BaroErrors | None = None,
     chunk_size: int | None = None,
     alignment: Any = None,
+    gravity: Any = None,
 ) -> MonteCarloResult:
     """Many nonlinear runs with random sensor-error draws, on a local process pool.
 
@@ -408,7 +415,7 @@ def monte_carlo(
         Processes (>= 1; 1 runs in the calling process). Default :data:`DEFAULT_WORKERS`.
     progress : callable, optional
         ``progress(done, total)`` after every chunk of runs.
-    output_rate, nav_rate, vertical, only, scale, baro
+    output_rate, nav_rate, vertical, only, scale, baro, gravity
         As in :func:`linerr.nav.simulate`.
     alignment : linerr.alignment.Alignment, optional
         As in :func:`make_job`.
@@ -444,6 +451,7 @@ def monte_carlo(
         scale=scale,
         baro=baro,
         alignment=alignment,
+        gravity=gravity,
     )
     w = min(workers, n_runs)
     if chunk_size is None:

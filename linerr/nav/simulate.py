@@ -393,6 +393,7 @@ def simulate(
     structure: Any = None,
     alignment: Any = None,
     initial: Mapping[str, float] | None = None,
+    gravity: Any = None,
 ) -> SimulationResult:
     """Run the nonlinear strapdown navigator along a trajectory.
 
@@ -443,6 +444,11 @@ def simulate(
         ``pitch`` / ``yaw``: Euler-angle errors, rad; ``init.velocity.north`` / ``east`` /
         ``up``: m/s; ``init.position.north`` / ``east``: ground distance, m;
         ``init.position.alt``: m), on top of any alignment.
+    gravity : GravityDisturbance, optional
+        Gravity anomaly and deflection of the vertical (:mod:`linerr.gravity`): one random draw
+        along the ground track (needs ``rng``; (N, 3) standard normals drawn after the sensors'
+        draw), in the truth: the accelerometers sense it, the navigator's normal-gravity model
+        misses it. Default None (results unchanged).
 
     Returns
     -------
@@ -468,14 +474,25 @@ def simulate(
         dv = np.ascontiguousarray(dv, dtype=float)
     names: tuple[str, ...] = ()
     sset = None
-    if not _is_ideal(sensor_set):
+    ideal = _is_ideal(sensor_set)
+    if not ideal:
         sset = _load_sensor_set(sensor_set)
         if draw is None:
             draw, names = prepare_draw(sset, mode=mode, rng=gen, only=only, scale=scale)
         else:
             names = tuple(n for n in _source_names(sset) if n in draw.enabled)
+    if gravity is not None and gravity.active_sources:
+        from linerr.gravity import disturbed_increments, sample_disturbance
+
+        if gen is None:
+            raise LinerrError("gravity= needs rng= (a numpy Generator or a seed)")
+        dg_n = sample_disturbance(trajectory, gravity, gen)
+        dv = np.ascontiguousarray(disturbed_increments(trajectory, dv, dg_n), dtype=float)
+        names = (*names, *gravity.active_sources)
+    if not ideal:
         from linerr.sensors import corrupt_increments
 
+        assert sset is not None
         dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen)
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)

@@ -308,6 +308,7 @@ def error_budget(
     init_tolerances: Mapping[str, float] | None = None,
     inputs: Any | None = None,
     alignment: Any = None,
+    gravity: Any | None = None,
 ) -> ErrorBudget:
     """Responses of every output to every source, covariance and budget along a trajectory.
 
@@ -329,6 +330,8 @@ def error_budget(
         the alignment leaves (:mod:`linerr.propagate.alignment`) and every noise source its
         alignment residual; ``given``: its one-sigma values are the initial-condition
         tolerances (``init_tolerances`` entries take precedence). Default: start at truth.
+    gravity : GravityDisturbance, optional
+        Gravity anomaly and deflection of the vertical (:mod:`linerr.gravity`); default none.
 
     Returns
     -------
@@ -359,13 +362,19 @@ def error_budget(
         amap = alignment_map(trajectory, sset, alignment)
     from linerr.propagate.alignment import add_alignment_residuals, initial_states
 
+    grav = None
+    if gravity is not None:
+        from linerr.gravity import gravity_inputs
+
+        grav = gravity_inputs(trajectory, gravity)
     responses = propagate(
         model,
         inputs,
         init_tolerances=init_tolerances,
         initial_state=initial_states(model, amap) or None,
+        gravity=grav,
     )
-    covariance = propagate_covariance_budget(model, inputs, responses)
+    covariance = propagate_covariance_budget(model, inputs, responses, grav)
     if amap is not None:
         covariance = add_alignment_residuals(model, covariance, amap)
     result = ErrorBudget(model, responses, covariance, alignment, amap)

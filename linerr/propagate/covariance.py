@@ -11,8 +11,10 @@ term makes ``Q_k`` a sum of positive semidefinite terms, so ``P`` stays PSD; the
 by :func:`linerr.health.check_covariance`). Quantization with remainder carry is a
 bounded, non-accumulating attitude (gyro) or velocity (accelerometer) error of variance
 ``w^2 / 12`` per axis (uniform over one pulse), added at each instant without propagation (its
-downstream effect is second order in the sample interval). The budget is the per-source split of
-the output variances; sources are independent, so the variances add.
+downstream effect is second order in the sample interval). First-order Gauss-Markov sources (bias
+instability, gravity disturbance) each carry one shaping state in their own augmented system
+(:mod:`linerr.propagate.markov`). The budget is the per-source split of the output variances;
+sources are independent, so the variances add.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from linerr.errors import LinerrError
 from linerr.health import check_covariance
 from linerr.propagate._kernels import covariance_moments, propagate_covariance
 from linerr.propagate.cep import cep_circular_approx, cep_from_covariance
+from linerr.propagate.markov import markov_contributions
 from linerr.propagate.responses import Responses
 
 __all__ = ["Covariance", "propagate_covariance_budget"]
@@ -61,15 +64,17 @@ class Covariance:
         Every source of the analysis (:attr:`Responses.sources` order).
     sigma2 : ndarray, shape (S,)
         Variance (SI^2) of each source's coefficient: tolerance^2 for constant / init sources, 1
-        for white-noise and quantization sources (their variances are below, at tolerance).
+        for white-noise, Gauss-Markov and quantization sources (their variances are below, at
+        tolerance).
     noise_index : tuple of int
-        Positions in :attr:`names` of the white-noise then quantization sources.
+        Positions in :attr:`names` of the white-noise, Gauss-Markov, then quantization sources.
     noise_variance : ndarray, shape (n_noise, K+1, 11)
         Output variances of each of those sources (SI^2).
     noise_cross : ndarray, shape (n_noise, K+1)
         Their north-east position covariance, m^2.
     white_state : ndarray, shape (n_white, K+1, 11, 11)
-        Propagated state covariance of each white-noise source.
+        Propagated state covariance of each white-noise source, then of each Gauss-Markov
+        source.
     white_names : tuple of str
     quant_state : ndarray, shape (n_quant, K+1, 3)
         Square-root factor ``u`` of each quantization source's (instantaneous) covariance
@@ -221,7 +226,7 @@ class Covariance:
 
 
 def propagate_covariance_budget(
-    model: ErrorModel, inputs: Any | None, responses: Responses
+    model: ErrorModel, inputs: Any | None, responses: Responses, gravity: Any | None = None
 ) -> Covariance:
     """Covariance of every output, split by source.
 
@@ -233,6 +238,9 @@ def propagate_covariance_budget(
         quantization weights come from the source table of ``responses``).
     responses : Responses
         From :func:`linerr.propagate.propagate` on the same model and inputs.
+    gravity : GravityInputs, optional
+        The gravity-disturbance sources (:func:`linerr.gravity.gravity_inputs`), as given to
+        :func:`linerr.propagate.propagate`.
 
     Returns
     -------
@@ -241,7 +249,9 @@ def propagate_covariance_budget(
     table = responses.sources
     K1 = len(model.time)
     sigma2 = np.where(
-        np.isin(np.array(table.kinds), ["white_noise", "quantization"]), 1.0, table.tolerance**2
+        np.isin(np.array(table.kinds), ["white_noise", "gauss_markov", "quantization"]),
+        1.0,
+        table.tolerance**2,
     )
     white_names = tuple(
         n for n, k in zip(table.names, table.kinds, strict=True) if k == "white_noise"
@@ -249,11 +259,13 @@ def propagate_covariance_budget(
     quant_names = tuple(
         n for n, k in zip(table.names, table.kinds, strict=True) if k == "quantization"
     )
-    noise_index = tuple(table.index(n) for n in (*white_names, *quant_names))
+    markov = [c for c in markov_contributions(model, inputs, gravity) if c.name in table.names]
+    markov_names = tuple(c.name for c in markov)
+    noise_index = tuple(table.index(n) for n in (*white_names, *markov_names, *quant_names))
     n_noise = len(noise_index)
     noise_var = np.zeros((n_noise, K1, len(LINEAR_OUTPUTS)))
     noise_cross = np.zeros((n_noise, K1))
-    white = np.empty((len(white_names), K1, N_STATES, N_STATES))
+    white = np.empty((len(white_names) + len(markov), K1, N_STATES, N_STATES))
     quant = np.zeros((len(quant_names), K1, 3))
     dt = 1.0 / model.sensor_rate
     K = model.n_steps
@@ -277,6 +289,11 @@ def propagate_covariance_budget(
         noise_var[i] = var_out
         noise_cross[i] = cross_out
     nw = len(white_names)
+    for i, contribution in enumerate(markov):
+        white[nw + i] = contribution.state
+        noise_var[nw + i] = contribution.variance
+        noise_cross[nw + i] = contribution.cross
+    nw += len(markov)
     for i, name in enumerate(quant_names):
         s = table.index(name)
         w2 = table.tolerance[s] ** 2 / 12.0
@@ -294,7 +311,7 @@ def propagate_covariance_budget(
         noise_variance=noise_var,
         noise_cross=noise_cross,
         white_state=white,
-        white_names=white_names,
+        white_names=(*white_names, *markov_names),
         quant_state=quant,
         quant_names=quant_names,
         responses=responses,

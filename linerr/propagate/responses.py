@@ -46,7 +46,9 @@ def _readonly(a: Any) -> FloatArray:
 
 
 def build_source_table(
-    inputs: Any | None, init_tolerances: Mapping[str, float] | None = None
+    inputs: Any | None,
+    init_tolerances: Mapping[str, float] | None = None,
+    gravity: Any | None = None,
 ) -> SourceTable:
     """All sources of an analysis from the sensors' :class:`~linerr.sensors.ErrorInputs`.
 
@@ -57,12 +59,15 @@ def build_source_table(
     init_tolerances : mapping of str to float, optional
         Initial-condition one-sigma values (SI) by name or prefix; default 0 (the navigator
         starts at truth, as the thesis's and the simulator's).
+    gravity : GravityInputs, optional
+        :func:`linerr.gravity.gravity_inputs`: the gravity-disturbance sources (Gauss-Markov,
+        sensor ``"gravity"``, axis = NED component).
 
     Returns
     -------
     SourceTable
-        Constant and lag terms, then the nine ``init.*`` sources, then white-noise and
-        quantization terms.
+        Constant and lag terms, then the nine ``init.*`` sources, then white-noise,
+        Gauss-Markov (bias instability, then gravity) and quantization terms.
     """
     names: list[str] = []
     kinds: list[str] = []
@@ -95,6 +100,22 @@ def build_source_table(
             axes.append(int(inputs.noise_axis[i]))
             tol.append(float(np.sqrt(inputs.noise_variance[i] / dt)))
             sign.append(1.0)
+        for i, n in enumerate(getattr(inputs, "markov_names", ())):
+            names.append(n)
+            kinds.append("gauss_markov")
+            sensors.append(inputs.markov_sensor[i])
+            axes.append(int(inputs.markov_axis[i]))
+            tol.append(float(inputs.markov_sigma[i]))
+            sign.append(1.0)
+    if gravity is not None:
+        for i, n in enumerate(gravity.names):
+            names.append(n)
+            kinds.append("gauss_markov")
+            sensors.append("gravity")
+            axes.append(int(gravity.component[i]))
+            tol.append(float(gravity.sigma[i]))
+            sign.append(1.0)
+    if inputs is not None:
         for i, n in enumerate(inputs.quantization_names):
             names.append(n)
             kinds.append("quantization")
@@ -116,8 +137,8 @@ class Responses:
     time : ndarray, shape (K+1,)
         Output instants, s.
     sources : SourceTable
-        All sources of the analysis (white-noise and quantization sources have no response
-        column: their deterministic response is zero).
+        All sources of the analysis (white-noise, Gauss-Markov and quantization sources have no
+        response column: their deterministic response is zero).
     names : tuple of str
         Sources with a response column, in column order.
     state : ndarray, shape (K+1, 11, S)
@@ -278,6 +299,7 @@ def propagate(
     init_tolerances: Mapping[str, float] | None = None,
     sources: SourceTable | None = None,
     initial_state: Mapping[str, FloatArray] | None = None,
+    gravity: Any | None = None,
 ) -> Responses:
     """Propagate the response of every output to every deterministic source.
 
@@ -295,6 +317,9 @@ def propagate(
     initial_state : mapping of str to ndarray, optional
         Initial error state (11,) per unit of a constant source (its stationary-alignment part,
         :func:`linerr.propagate.alignment.initial_states`); default zero.
+    gravity : GravityInputs, optional
+        Gravity-disturbance sources for the table (no deterministic response: they are
+        Gauss-Markov, see :mod:`linerr.propagate.markov`).
 
     Returns
     -------
@@ -305,7 +330,7 @@ def propagate(
     LinerrError
         When the inputs are shorter than the model or at another sensor rate.
     """
-    table = build_source_table(inputs, init_tolerances) if sources is None else sources
+    table = build_source_table(inputs, init_tolerances, gravity) if sources is None else sources
     det = table.deterministic
     names = tuple(table.names[i] for i in det)
     S = len(names)

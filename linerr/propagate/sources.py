@@ -36,13 +36,15 @@ class SourceTable:
         Dotted source names: the sensor set's constant and lag terms, then ``init.*``, then the
         white-noise and quantization terms.
     kinds : tuple of str
-        ``"constant"``, ``"lag"``, ``"init"``, ``"white_noise"`` or ``"quantization"``.
+        ``"constant"``, ``"lag"``, ``"init"``, ``"white_noise"``, ``"gauss_markov"`` or
+        ``"quantization"``.
     sensors : tuple of str
-        ``"gyro"``, ``"accel"`` or ``"init"``.
+        ``"gyro"``, ``"accel"``, ``"init"`` or ``"gravity"``.
     axes : tuple of int
-        Body axis a sensor source acts on (-1 for init sources).
+        Body axis a sensor source acts on (-1 for init sources; the NED component for gravity).
     tolerance : ndarray, shape (S,)
-        One-sigma value in SI (white noise: the density; quantization: the pulse weight).
+        One-sigma value in SI (white noise: the density; quantization: the pulse weight;
+        Gauss-Markov: the process's one sigma).
     sign : ndarray, shape (S,)
         Sign of the deterministic value (``sign * tolerance``).
     """

@@ -319,6 +319,7 @@ def monte_carlo(
     scale: float | Mapping[str, float] | None = None,
     baro: BaroErrors | None = None,
     alignment: Any = None,
+    gravity: Any = None,
 ) -> ChunkedMonteCarloResult:
     """Monte Carlo of the nonlinear simulator in chunks, on a local pool or a Dask cluster.
 
@@ -352,7 +353,7 @@ def monte_carlo(
         ``progress(done_runs, n_runs)`` in the calling process after every finished chunk (and
         once at the start when chunks were reused). An exception raised here stops the study;
         chunks already written stay.
-    output_rate, nav_rate, vertical, only, scale, baro, alignment
+    output_rate, nav_rate, vertical, only, scale, baro, alignment, gravity
         As in :func:`linerr.nav.simulate` (a ``given`` alignment's errors drawn per run).
 
     Returns
@@ -394,6 +395,7 @@ def monte_carlo(
         scale=scale,
         baro=baro,
         alignment=alignment,
+        gravity=gravity,
     )
     light = nav_job.trajectory
     sset = nav_job.sensors
@@ -423,6 +425,7 @@ def monte_carlo(
             "only": only if only is None or isinstance(only, str) else list(only),
             "scale": dict(scale) if isinstance(scale, Mapping) else scale,
             "baro": None if baro is None else [baro.bias, baro.noise],
+            **({} if gravity is None else {"gravity": repr(gravity)}),
         }
         if alignment is not None and alignment.mode != "truth":
             params["alignment"] = alignment.to_dict()

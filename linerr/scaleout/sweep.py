@@ -252,8 +252,12 @@ def _evaluate_pair(job: _SweepJob, profile: str, sensor: str) -> list[dict[str, 
         vertical = VerticalChannel.from_time_constant(
             opts.vertical_time_constant, float(traj.earth.schuler_frequency())
         )
-        # every term but white noise, at its tolerance and sign (no random generator needed)
-        quiet = None if sset is None else [s.name for s in sset.sources if s.kind != "white_noise"]
+        # every term but white noise and Gauss-Markov processes, at its tolerance and sign (no
+        # random generator needed)
+        random_kinds = ("white_noise", "gauss_markov")
+        quiet = (
+            None if sset is None else [s.name for s in sset.sources if s.kind not in random_kinds]
+        )
         res = simulate(
             LightTrajectory.of(traj),
             None if not quiet else sset,

@@ -2,7 +2,8 @@
 
 The chains are those documented in :mod:`linerr.sensors.corrupt`; every array is float64, rows
 are samples, and a zero coefficient means the term is off. ``noise`` is ``(N, 3)`` standard
-normals or an empty ``(0, 3)`` array; ``wdot`` likewise.
+normals or an empty ``(0, 3)`` array; ``wdot`` and ``markov`` (the Gauss-Markov bias of every
+sample, SI rate, added to the constant bias) likewise.
 """
 
 from __future__ import annotations
@@ -15,7 +16,24 @@ from numba import njit
 
 @njit(cache=True, nogil=True)
 def gyro_kernel(
-    dth, dv, dt, mis, lag_b0, lag_b1, lag_beta, bias, D, E, K, J, wdot, arw, noise, weight, sf
+    dth,
+    dv,
+    dt,
+    mis,
+    lag_b0,
+    lag_b1,
+    lag_beta,
+    bias,
+    D,
+    E,
+    K,
+    J,
+    wdot,
+    arw,
+    noise,
+    weight,
+    sf,
+    markov,
 ):  # pragma: no cover - compiled
     n = dth.shape[0]
     out = np.empty_like(dth)
@@ -28,6 +46,7 @@ def gyro_kernel(
     sqdt = math.sqrt(dt)
     has_noise = noise.shape[0] == n
     has_wdot = wdot.shape[0] == n
+    has_markov = markov.shape[0] == n
     for k in range(n):
         for i in range(3):
             v = dth[k, i]
@@ -48,6 +67,8 @@ def gyro_kernel(
             rate[j] = dth[k, j] / dt
         for i in range(3):
             drift = bias[i]
+            if has_markov:
+                drift += markov[k, i]
             for j in range(3):
                 drift += D[i, j] * acc[j] + E[i, j] * acc[j] * acc[j] + K[i, j] * rate[j]
                 if has_wdot:
@@ -66,7 +87,7 @@ def gyro_kernel(
 
 @njit(cache=True, nogil=True)
 def accel_kernel(
-    dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, sf
+    dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, sf, markov
 ):  # pragma: no cover - compiled
     n = dv.shape[0]
     out = np.empty_like(dv)
@@ -78,6 +99,7 @@ def accel_kernel(
     rem = np.zeros(3)
     sqdt = math.sqrt(dt)
     has_noise = noise.shape[0] == n
+    has_markov = markov.shape[0] == n
     for k in range(n):
         for i in range(3):
             bound = limit[i] * dt
@@ -97,6 +119,8 @@ def accel_kernel(
                 z_prev[i] = z
                 x[i] = z
             x[i] += bias[i] * dt
+            if has_markov:
+                x[i] += markov[k, i] * dt
             if has_noise:
                 x[i] += noise[k, i] * vrw[i] * sqdt
         for i in range(3):

@@ -8,9 +8,9 @@ gyro (eqs. 20-24, plus the two-degree-of-freedom extras)
     1. ``x = dtheta``                                          (exact increment, rad)
     2. ``x_i += sum_j m_ij dtheta_j``                          misalignment (eq. 21)
     3. ``x = lag(x)``                                          first-order lag (2-DOF gyro)
-    4. ``x_i += (b_i + sum_j D_ij a_j + E_ij a_j^2 + K_ij w_j + J_ij wdot_j) dt
-       + N_i sqrt(dt) n_k``                                    bias, g, g^2, rate, angular-acc.
-       drift and random walk (eq. 22)
+    4. ``x_i += (b_i + g_i,k + sum_j D_ij a_j + E_ij a_j^2 + K_ij w_j + J_ij wdot_j) dt
+       + N_i sqrt(dt) n_k``                                    bias, bias instability, g, g^2,
+       rate, angular-acc. drift and random walk (eq. 22)
     5. pulses ``x / w_i``, quantized with the remainder carried (eq. 23)
     6. ``out_i = w_i * pulses (1 + e_i)``                      scale-factor error (eq. 24)
 
@@ -18,7 +18,8 @@ accelerometer (eqs. 14-19)
     0. ``a_i`` clipped to ``+-L_i`` (the +-10 g limiter), ``x = a dt``
     1. ``x_i += sum_j m_ij x_j``                               misalignment (eq. 15)
     2. ``x = lag(x)``                                          first-order lag (eq. 16)
-    3. ``x_i += b_i dt + N_i sqrt(dt) n_k``                    bias (eq. 17), random walk
+    3. ``x_i += (b_i + g_i,k) dt + N_i sqrt(dt) n_k``          bias (eq. 17), bias
+       instability, random walk
     4. ``x_i += (C_ii A_i^2 + sum_j C_ij A_i A_j) dt``, ``A = x / dt``   nonlinearity and
        cross-coupling on the interval-mean specific force of the lagged, biased signal (eq. 18)
     5. pulses, quantization with remainder carry, ``out = w pulses (1 + e_i)`` (eq. 19)
@@ -30,6 +31,11 @@ next sample, as the thesis describes: ``r += p_k; pulses_k = floor(r); r -= puls
 pre-quantization pulses, ``r`` starts at 0). That equals ``floor(S_k) - floor(S_{k-1})`` with
 ``S_k`` the running sum of the ``p``, so the accumulated output stays within ``(-1, 0]`` pulse of
 the unquantized one; the carried remainder stays in ``[0, 1)``, so long runs lose no precision.
+The bias instability ``g_i,k`` is a stationary first-order Gauss-Markov sequence per axis
+(:func:`linerr.sensors.markov.markov_samples`): ``g_0 ~ N(0, sigma^2)``,
+``g_{k+1} = beta g_k + sigma sqrt(1 - beta^2) n_k``, ``beta = exp(-dt/tau)``, the exact
+discretisation of ``g' = -g/tau + w``, ``E[w w] = 2 sigma^2 / tau``; ``g_k`` is held over
+interval k.
 Each triad's chain runs as one compiled (numba) pass over the samples.
 The lag is the exact response of ``1/(tau s + 1)`` to the interval-mean input held over each
 interval, integrated over the interval, starting in steady state:
@@ -49,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from linerr.errors import LinerrError
 from linerr.sensors._kernels import accel_kernel, gyro_kernel
 from linerr.sensors.draw import Draw
+from linerr.sensors.markov import markov_samples
 from linerr.sensors.spec import SensorSet
 
 __all__ = ["corrupt_increments"]
@@ -79,6 +86,10 @@ class _Coefficients:
     a_nl: Array
     a_cc: Array
     a_limit: Array
+    g_gm: Array
+    g_gm_tau: Array
+    a_gm: Array
+    a_gm_tau: Array
 
 
 _VECTOR_FIELDS = {
@@ -94,6 +105,8 @@ _VECTOR_FIELDS = {
     "accel.lag": "a_tau",
     "accel.nonlinearity": "a_nl",
     "accel.limit": "a_limit",
+    "gyro.bias_instability": "g_gm",
+    "accel.bias_instability": "a_gm",
 }
 _MATRIX_FIELDS = {
     "gyro.misalignment": "g_mis",
@@ -114,12 +127,17 @@ def compile_draw(sensor_set: SensorSet, draw: Draw) -> _Coefficients:
         )
     vec = {f: np.zeros(3) for f in _VECTOR_FIELDS.values()}
     vec["a_limit"] = np.full(3, np.inf)
+    vec["g_gm_tau"] = np.ones(3)
+    vec["a_gm_tau"] = np.ones(3)
     mat = {f: np.zeros((3, 3)) for f in _MATRIX_FIELDS.values()}
+    nonnegative = ("quantization", "lag", "limit", "white_noise", "gauss_markov")
     for name, value in draw.values.items():
         src = sensor_set.source(name)
         if src.prefix in _VECTOR_FIELDS:
             target = _VECTOR_FIELDS[src.prefix]
-            if src.kind in ("quantization", "lag", "limit", "white_noise") and value < 0.0:
+            if src.kind == "gauss_markov":
+                vec[target + "_tau"][src.axis] = src.correlation_time
+            if src.kind in nonnegative and value < 0.0:
                 raise LinerrError(f"draw.values.{name}: must be >= 0 for a {src.kind}, got {value}")
             if src.kind == "limit" and value == 0.0:
                 raise LinerrError(f"draw.values.{name}: a limit must be > 0")
@@ -183,6 +201,21 @@ def _noise(rng: np.random.Generator | None, n: int, density: Array, label: str) 
 _EMPTY = np.zeros((0, 3))
 
 
+def _markov(
+    rng: np.random.Generator | None, n: int, dt: float, sigma: Array, tau: Array, label: str
+) -> Array:
+    """Per-sample Gauss-Markov bias (N, 3) of one triad, or empty when none is on."""
+    if not sigma.any():
+        return _EMPTY
+    if rng is None:
+        raise LinerrError(
+            f"corrupt_increments: {label} bias instability is on; pass an explicit rng "
+            f"(numpy.random.Generator)"
+        )
+    beta = np.exp(-dt / tau)
+    return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), rng.standard_normal((n, 3)))
+
+
 def gyro_chain(
     dth: Array, dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator | None
 ) -> Array:
@@ -190,6 +223,7 @@ def gyro_chain(
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
+    markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
     return gyro_kernel(
         dth,
         dv,
@@ -208,6 +242,7 @@ def gyro_chain(
         noise,
         c.g_w,
         c.g_sf,
+        markov,
     )
 
 
@@ -215,6 +250,7 @@ def accel_chain(dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator
     """Accelerometer output increments (internal)."""
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
+    markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
     return accel_kernel(
         dv,
         dt,
@@ -230,6 +266,7 @@ def accel_chain(dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator
         c.a_cc,
         c.a_w,
         c.a_sf,
+        markov,
     )
 
 
@@ -256,9 +293,10 @@ def corrupt_increments(
         Values of the enabled sources (:func:`linerr.sensors.make_draw`); sources absent from the
         draw are off, so each term is switchable on its own.
     rng : numpy.random.Generator, optional
-        Source of the random-walk noise; required when a random-walk source is on. Gyro noise
-        (N, 3) standard normals are drawn first, then accelerometer noise, each only when one of
-        its random-walk sources is on.
+        Source of the random-walk noise and the bias-instability sequences; required when such a
+        source is on. (N, 3) standard normals are drawn in this order, each only when one of its
+        sources is on: gyro random walk, gyro bias instability, accelerometer random walk,
+        accelerometer bias instability.
 
     Returns
     -------
@@ -270,7 +308,7 @@ def corrupt_increments(
     Raises
     ------
     LinerrError
-        Bad shapes or dt, a draw for another set, a noise source without rng.
+        Bad shapes or dt, a draw for another set, a noise or Gauss-Markov source without rng.
 
     Notes
     -----

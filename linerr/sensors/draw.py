@@ -2,7 +2,8 @@
 
 A :class:`Draw` maps every *enabled* source of a set to the value it takes in a run (SI). Constant
 terms get ``sign * tolerance`` (deterministic, the thesis's analysis) or a zero-mean normal sample
-with the tolerance as one sigma (random, Monte Carlo). Noise densities, pulse weights, lag time
+with the tolerance as one sigma (random, Monte Carlo). Noise densities, Gauss-Markov one sigmas
+(the process itself is drawn by the corruption, from its ``rng``), pulse weights, lag time
 constants and limits are nominal parameters and keep their (scaled) tolerance in both modes.
 A source absent from the draw is switched off.
 """

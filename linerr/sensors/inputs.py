@@ -26,14 +26,15 @@ source                           per-unit effect on output increment k   coeffic
 ================================ ======================================= ==================
 
 (``dtheta_i,-1 = dtheta_i,0``: the lag starts in steady state.) White-noise sources are returned
-as per-sample variances (``N_i^2 dt`` at the tolerance) and quantization sources as pulse weights;
-the limiter has no first-order input.
+as per-sample variances (``N_i^2 dt`` at the tolerance), quantization sources as pulse weights and
+Gauss-Markov (bias-instability) sources as their one sigma and correlation time (their per-unit
+effect is that of the bias, ``dt``); the limiter has no first-order input.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -81,6 +82,10 @@ class ErrorInputs:
     limit_exceeded : mapping of str to int
         Limit source -> number of samples whose truth exceeds the limit (where the first-order
         inputs do not describe the clipped sensor).
+    markov_names, markov_sensor, markov_axis, markov_sigma, markov_time
+        Gauss-Markov (bias-instability) sources: name, sensor, axis, one sigma (SI rate: rad/s
+        or m/s^2) and correlation time (s). Their per-unit effect on the output increments is
+        the bias's, ``dt`` per unit of the instantaneous value.
     """
 
     dt: float
@@ -99,6 +104,11 @@ class ErrorInputs:
     quantization_axis: NDArray[np.intp]
     quantization_weight: Array
     limit_exceeded: Mapping[str, int]
+    markov_names: tuple[str, ...] = ()
+    markov_sensor: tuple[str, ...] = ()
+    markov_axis: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
+    markov_sigma: Array = field(default_factory=lambda: np.zeros(0))
+    markov_time: Array = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_samples(self) -> int:
@@ -259,6 +269,7 @@ def error_inputs(
     noise = [s for s in sensor_set.sources if s.kind == "white_noise"]
     quant = [s for s in sensor_set.sources if s.kind == "quantization"]
     limits = [s for s in sensor_set.sources if s.kind == "limit"]
+    markov = [s for s in sensor_set.sources if s.kind == "gauss_markov"]
     per_unit = np.empty((len(const), len(dth)))
     for row, src in enumerate(const):
         per_unit[row] = _per_unit(src, dth, dv, dt, wdot)
@@ -282,4 +293,9 @@ def error_inputs(
         quantization_axis=_readonly(np.array([s.axis for s in quant], dtype=np.intp)),
         quantization_weight=_readonly(np.array([s.tolerance for s in quant], dtype=float)),
         limit_exceeded=exceeded,
+        markov_names=tuple(s.name for s in markov),
+        markov_sensor=tuple(s.sensor for s in markov),
+        markov_axis=_readonly(np.array([s.axis for s in markov], dtype=np.intp)),
+        markov_sigma=_readonly(np.array([s.tolerance for s in markov], dtype=float)),
+        markov_time=_readonly(np.array([s.correlation_time for s in markov], dtype=float)),
     )

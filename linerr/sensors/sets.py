@@ -16,6 +16,10 @@ A sensor set is written as a table (a ``linerr/data/sensors/<name>.toml`` file, 
     xy = "1e-4 rad"                 # one pair overrides "all"
     ref = "data sheet 123, p. 4"    # where the numbers came from
 
+    [gyro.bias_instability]         # a Gauss-Markov term needs its correlation time
+    all = "0.5 deg/hr"              # one sigma
+    correlation_time = "300 s"      # every axis of the table (required, > 0)
+
     [signs]                         # deterministic signs; longest matching name/prefix wins
     "gyro.bias.z" = -1
 
@@ -57,13 +61,14 @@ SENSOR_SET_NAMES: tuple[str, ...] = (
     "thesis-2dof",
     "ideal",
     "tactical",
+    "tactical-gm",
     "navigation",
 )
 """Names of the bundled sets (files ``linerr/data/sensors/<name>.toml``)."""
 
 _TOP_KEYS = ("set", "name", "description", "gyro", "accel", "signs", "allow_implausible")
 _SENSOR_META = {"model"}
-_TERM_META = {"all", "ref"}
+_TERM_META = {"all", "ref", "correlation_time"}
 _ACCEL_PULSE_RATE = "inverse_velocity"
 
 
@@ -90,7 +95,7 @@ def thesis_axis_sign(name: str) -> int:
     """
     _, term, axes = name.split(".")
     s = {"x": 1, "y": 1, "z": -1}
-    if term in {"scale_factor", "random_walk", "quantization", "lag", "limit"}:
+    if term in {"scale_factor", "random_walk", "bias_instability", "quantization", "lag", "limit"}:
         return 1
     if term in {"bias", "nonlinearity"}:
         return s[axes[0]]
@@ -120,14 +125,53 @@ def _parse_value(text: Any, quantity: str, kind: str, sensor: str, path: str) ->
     return parse_quantity(text, quantity, field=path)
 
 
+def _correlation_time(
+    kind: str, keys: tuple[str, ...], raw: Mapping[str, Any], path: str
+) -> dict[str, float]:
+    """Per-axis ``correlation_time`` of a term table (s): required for a Gauss-Markov term.
+
+    A string sets every axis; a table takes ``all`` and per-axis keys (an axis key overrides
+    ``all``)."""
+    text = raw.get("correlation_time")
+    where = f"{path}.correlation_time"
+    if kind != "gauss_markov":
+        if text is not None:
+            raise ScenarioError(
+                f"{where}: only a Gauss-Markov term (bias_instability) takes a correlation time"
+            )
+        return {}
+    if text is None:
+        raise ScenarioError(
+            f"{path}: a Gauss-Markov term needs correlation_time (e.g. correlation_time = "
+            f'"300 s") next to its one-sigma value(s)'
+        )
+    table = text if isinstance(text, Mapping) else {"all": text}
+    out: dict[str, float] = {}
+    for key in table:
+        if key != "all" and key not in keys:
+            raise ScenarioError(
+                f'{where}.{key}: unknown axis "{key}", allowed {", ".join(keys)} or "all"'
+            )
+    order = (["all"] if "all" in table else []) + [k for k in keys if k in table]
+    for key in order:
+        tau = parse_quantity(table[key], "time", field=f"{where}.{key}")
+        if not tau > 0.0:
+            raise ScenarioError(f"{where}.{key}: must be > 0 s, got {table[key]!r}")
+        for axis_key in keys if key == "all" else (key,):
+            out[axis_key] = tau
+    return out
+
+
 def _term_values(
     sensor: str, term: str, raw: Any, path: str
-) -> tuple[dict[str, tuple[float, str]], str]:
-    """Per-axis (tolerance, display unit) of one term table, and its ref text."""
+) -> tuple[dict[str, tuple[float, str]], str, dict[str, float]]:
+    """Per-axis (tolerance, display unit) of one term table, its ref text and its per-axis
+    correlation times (s; empty for a term that is not Gauss-Markov)."""
     spec = term_spec(sensor, term, where=path.rsplit(".", 2)[0])
     keys = spec.axis_keys
     if not isinstance(raw, Mapping):
         raw = {"all": raw}
+    tau = _correlation_time(spec.kind, keys, raw, path)
     out: dict[str, tuple[float, str]] = {}
     ref = raw.get("ref", "")
     if not isinstance(ref, str):
@@ -151,7 +195,7 @@ def _term_values(
         targets = keys if key == "all" else (key,)
         for axis_key in targets:
             out[axis_key] = (value, unit)
-    return out, ref
+    return out, ref, tau
 
 
 def _unit_of(text: Any) -> str:
@@ -205,6 +249,7 @@ def _build(
         "gyro_model": "",
         "accel_model": "",
         "values": {},  # source name -> (tolerance, unit, ref)
+        "tau": {},  # source name -> correlation time, s (Gauss-Markov terms)
     }
     signs: dict[str, int] = {}
     base = raw.get("set")
@@ -216,7 +261,7 @@ def _build(
         base_raw, label, base_folder = _load_bundled_raw(base, where, base_dir)
         fields, signs = _build(base_raw, f"{label}: sensors", (*chain, base), base_folder)
         _check_plausible(fields["values"], base_raw, f"{label}: sensors")
-        fields = {**fields, "values": dict(fields["values"])}
+        fields = {**fields, "values": dict(fields["values"]), "tau": dict(fields["tau"])}
     for key in ("name", "description"):
         if key in raw:
             if not isinstance(raw[key], str):
@@ -234,9 +279,11 @@ def _build(
                 continue
             path = f"{where}.{sensor}.{term}"
             term_spec(sensor, term, where=where)
-            per_axis, ref = _term_values(sensor, term, value, path)
+            per_axis, ref, tau = _term_values(sensor, term, value, path)
             for axis_key, (tol, unit) in per_axis.items():
                 fields["values"][f"{sensor}.{term}.{axis_key}"] = (tol, unit, ref)
+                if axis_key in tau:
+                    fields["tau"][f"{sensor}.{term}.{axis_key}"] = tau[axis_key]
     if "signs" in raw:
         table = _table(raw["signs"], f"{where}.signs")
         names = list(fields["values"])
@@ -331,7 +378,14 @@ def parse_sensor_set(
     for name, (tol, unit, ref) in fields["values"].items():
         try:
             sources.append(
-                SourceSpec(name, tol, sign=signs.get(name, 1), display_unit=unit, ref=ref)
+                SourceSpec(
+                    name,
+                    tol,
+                    sign=signs.get(name, 1),
+                    display_unit=unit,
+                    ref=ref,
+                    correlation_time=fields["tau"].get(name, 0.0),
+                )
             )
         except LinerrError as exc:
             message = str(exc)

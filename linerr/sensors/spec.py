@@ -46,7 +46,14 @@ AXES: tuple[str, ...] = ("x", "y", "z")
 SENSORS: tuple[str, ...] = ("gyro", "accel")
 """The two sensor triads."""
 
-KINDS: tuple[str, ...] = ("constant", "white_noise", "quantization", "lag", "limit")
+KINDS: tuple[str, ...] = (
+    "constant",
+    "white_noise",
+    "gauss_markov",
+    "quantization",
+    "lag",
+    "limit",
+)
 """How a term acts.
 
 ``constant``
@@ -54,6 +61,10 @@ KINDS: tuple[str, ...] = ("constant", "white_noise", "quantization", "lag", "lim
     quadratic in the signal, drawn at its tolerance (deterministic) or as N(0, tolerance^2).
 ``white_noise``
     A white-noise density (angle / velocity random walk); the tolerance is the density.
+``gauss_markov``
+    A stationary first-order Gauss-Markov process (bias instability): the tolerance is its
+    one-sigma value ``sigma``, :attr:`SourceSpec.correlation_time` its correlation time ``tau``
+    (``b' = -b / tau + w``, ``E[w w] = 2 sigma^2 / tau``; see ``docs/stochastic.md``).
 ``quantization``
     The pulse weight (1 / scale factor), with the fractional remainder carried.
 ``lag``
@@ -147,6 +158,15 @@ _TERM_LIST = (
         "deg/sqrt(hr)",
         "+ N_i sqrt(dt) n_k, n_k ~ N(0, 1)",
     ),
+    _t(
+        "gyro",
+        "bias_instability",
+        "gauss_markov",
+        "angular_rate",
+        "axis",
+        "deg/hr",
+        "+ b_i(t) dt, b_i first-order Gauss-Markov (sigma_i, tau_i)",
+    ),
     _t("gyro", "quantization", "quantization", "angle", "axis", "arcsec", "pulse weight w_i"),
     _t("gyro", "lag", "lag", "time", "axis", "s", "first-order lag 1/(tau_i s + 1)"),
     _t(
@@ -198,6 +218,15 @@ _TERM_LIST = (
         "ft/s/sqrt(hr)",
         "+ N_i sqrt(dt) n_k, n_k ~ N(0, 1)",
     ),
+    _t(
+        "accel",
+        "bias_instability",
+        "gauss_markov",
+        "acceleration",
+        "axis",
+        "ug",
+        "+ b_i(t) dt, b_i first-order Gauss-Markov (sigma_i, tau_i)",
+    ),
     _t("accel", "quantization", "quantization", "velocity", "axis", "ft/s", "pulse weight w_i"),
     _t("accel", "lag", "lag", "time", "axis", "s", "first-order lag 1/(tau_i s + 1)"),
     _t(
@@ -230,6 +259,7 @@ PLAUSIBLE_MAX: Mapping[str, str] = MappingProxyType(
         "gyro.misalignment": "5 deg",
         "gyro.scale_factor": "10 %",
         "gyro.random_walk": "10 deg/sqrt(hr)",
+        "gyro.bias_instability": "10 deg/s",
         "gyro.quantization": "1 deg",
         "gyro.lag": "1 s",
         "gyro.g_dependent": "1000 deg/hr/g",
@@ -240,6 +270,7 @@ PLAUSIBLE_MAX: Mapping[str, str] = MappingProxyType(
         "accel.misalignment": "5 deg",
         "accel.scale_factor": "10 %",
         "accel.random_walk": "30 ft/s/sqrt(hr)",
+        "accel.bias_instability": "0.1 g",
         "accel.quantization": "1 ft/s",
         "accel.lag": "1 s",
         "accel.nonlinearity": "10000 ug/g^2",
@@ -325,6 +356,9 @@ class SourceSpec:
         Unit for display; defaults to the term's; must have the coefficient's dimension.
     ref : str, optional
         Where the number came from (data sheet, table, assumption).
+    correlation_time : float, optional
+        Correlation time ``tau`` of a ``gauss_markov`` source, s (> 0, finite, required for that
+        kind); 0 for every other kind.
 
     Attributes
     ----------
@@ -342,7 +376,9 @@ class SourceSpec:
     Raises
     ------
     LinerrError
-        Unknown sensor, term or axis, negative or non-finite tolerance, sign not +-1.
+        Unknown sensor, term or axis, negative or non-finite tolerance, sign not +-1, a missing,
+        zero, negative or non-finite correlation time of a ``gauss_markov`` source, or a
+        correlation time on another kind.
     UnitError
         Display unit of the wrong dimension.
     """
@@ -352,6 +388,7 @@ class SourceSpec:
     sign: int = 1
     display_unit: str = ""
     ref: str = ""
+    correlation_time: float = 0.0
     kind: str = field(init=False)
     si_unit: str = field(init=False)
 
@@ -374,6 +411,8 @@ class SourceSpec:
             raise LinerrError(f"{path}: a limit must be > 0, got 0")
         if isinstance(self.sign, bool) or self.sign not in (1, -1):
             raise LinerrError(f"{path}: sign must be +1 or -1, got {self.sign!r}")
+        tau = _check_correlation_time(self.correlation_time, spec.kind, path)
+        object.__setattr__(self, "correlation_time", tau)
         unit = self.display_unit or spec.display_unit
         to_unit(1.0, unit, kind=spec.quantity, field=f"{path}.display_unit")
         object.__setattr__(self, "tolerance", tol)
@@ -442,6 +481,26 @@ class SourceSpec:
         """
         value = float(to_unit(self.tolerance, self.display_unit))
         return f"{value:.{precision}g} {self.display_unit}"
+
+
+def _check_correlation_time(value: object, kind: str, path: str) -> float:
+    """The correlation time (s) of a source: > 0 for a Gauss-Markov source, 0 for the others."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise LinerrError(f"{path}: correlation_time must be a number (s), got {value!r}")
+    tau = float(value)
+    if kind != "gauss_markov":
+        if tau != 0.0:
+            raise LinerrError(
+                f"{path}: correlation_time {tau:g} s is only allowed on a gauss_markov term "
+                f"(bias_instability), this term is {kind}"
+            )
+        return 0.0
+    if not (math.isfinite(tau) and tau > 0.0):
+        raise LinerrError(
+            f"{path}: correlation_time must be a finite time > 0 s for a Gauss-Markov term, "
+            f"got {value!r} s"
+        )
+    return tau
 
 
 def _order_key(source: SourceSpec) -> tuple[int, int]:

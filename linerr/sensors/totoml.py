@@ -70,6 +70,16 @@ def sensor_set_toml(sensor_set: SensorSet, *, table: str = "sensors") -> str:
             for source in sources:
                 value = _shortest(source)
                 lines.append(f"{source.axes} = {_string(value)}")
+            taus = {s.axes: s.correlation_time for s in sources if s.correlation_time > 0.0}
+            if len(set(taus.values())) == 1:
+                tau_text = format_quantity(next(iter(taus.values())), "s", precision=17)
+                lines.append(f"correlation_time = {_string(tau_text)}")
+            elif taus:
+                items = ", ".join(
+                    f"{axis} = {_string(format_quantity(tau, 's', precision=17))}"
+                    for axis, tau in taus.items()
+                )
+                lines.append(f"correlation_time = {{ {items} }}")
             refs = sorted({s.ref for s in sources if s.ref})
             if refs:
                 lines.append(f"ref = {_string('; '.join(refs))}")

@@ -200,6 +200,11 @@ def structural_inputs(
         quantization_axis=base.quantization_axis,
         quantization_weight=base.quantization_weight,
         limit_exceeded=base.limit_exceeded,
+        markov_names=base.markov_names,
+        markov_sensor=base.markov_sensor,
+        markov_axis=base.markov_axis,
+        markov_sigma=base.markov_sigma,
+        markov_time=base.markov_time,
     )
 
 

@@ -402,6 +402,7 @@ def run_validation(
     a = sc.analysis
     earth = sc.earth()
     ss = sc.sensors()
+    gravity = sc.gravity()  # random: in the covariance and the Monte Carlo, not the NRMS cases
     vertical = VerticalChannel.from_time_constant(
         a.vertical_time_constant, float(earth.schuler_frequency(0.0, 0.0))
     )
@@ -443,7 +444,9 @@ def run_validation(
         t0 = _time.perf_counter()
         tr = sc.trajectory(duration=d)
         dur = float(tr.time[-1])
-        bud = error_budget(tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align)
+        bud = error_budget(
+            tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align, gravity=gravity
+        )
         trajs[dur], budgets[dur] = tr, bud
         step(f"linear model, {dur:g} s")
         ideal_res = simulate(tr, None, **sim_opts)
@@ -478,13 +481,20 @@ def run_validation(
         else:
             tr_mc = sc.trajectory(duration=mc_duration)
             bud_mc = error_budget(
-                tr_mc, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
+                tr_mc,
+                ss,
+                output_rate=a.output_rate,
+                vertical=vertical,
+                alignment=align,
+                gravity=gravity,
             )
         mc_dur = float(tr_mc.time[-1])
         for seed in seeds:
             t1 = _time.perf_counter()
             if scheduler is None:
-                mc = monte_carlo(tr_mc, ss, n_runs, seed=seed, workers=workers, **sim_opts)
+                mc = monte_carlo(
+                    tr_mc, ss, n_runs, seed=seed, workers=workers, gravity=gravity, **sim_opts
+                )
             else:
                 from linerr.scaleout import monte_carlo as chunked_monte_carlo
 
@@ -496,6 +506,7 @@ def run_validation(
                     scheduler=scheduler,
                     workers=workers,
                     keep_histories=True,
+                    gravity=gravity,
                     **sim_opts,
                 ).as_nav_result()
             outs, hp = compare_monte_carlo(mc, bud_mc.covariance, floors, confidence=confidence)
@@ -532,7 +543,12 @@ def run_validation(
                     return trajs[k], budgets[k]
             tr = sc.trajectory(duration=d)
             return tr, error_budget(
-                tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align
+                tr,
+                ss,
+                output_rate=a.output_rate,
+                vertical=vertical,
+                alignment=align,
+                gravity=gravity,
             )
 
         tr30, b30 = budget_for(1800.0)

@@ -351,3 +351,61 @@ def test_input_validation():
         corrupt_increments(z, z, 0.0, s, d)
     with pytest.raises(LinerrError, match=r"NaN"):
         corrupt_increments(z + np.nan, z, 0.02, s, d)
+
+
+# ------------------------------------------------------------ bias instability (Gauss-Markov)
+def test_bias_instability_adds_the_gauss_markov_bias(stream_10min):
+    from linerr.sensors import Draw, SensorSet, SourceSpec, corrupt_increments
+    from linerr.sensors.markov import markov_samples
+
+    dth, dv, dt = stream_10min
+    sigma_g, tau_g = 1e-5, 50.0
+    sigma_a, tau_a = 1e-3, 200.0
+    sset = SensorSet(
+        "gm",
+        (
+            SourceSpec("gyro.bias_instability.y", sigma_g, correlation_time=tau_g),
+            SourceSpec("accel.bias_instability.z", sigma_a, correlation_time=tau_a),
+        ),
+    )
+    draw = Draw("gm", {s.name: s.tolerance for s in sset.sources})
+    g, a = corrupt_increments(dth, dv, dt, sset, draw, np.random.default_rng(9))
+    # the same normals in the documented order: gyro bias instability, then accelerometer
+    rng = np.random.default_rng(9)
+    n = len(dth)
+    bg = markov_samples(
+        np.array([0.0, sigma_g, 0.0]),
+        np.full((n, 3), np.exp(-dt / tau_g)),
+        rng.standard_normal((n, 3)),
+    )
+    ba = markov_samples(
+        np.array([0.0, 0.0, sigma_a]),
+        np.full((n, 3), np.exp(-dt / tau_a)),
+        rng.standard_normal((n, 3)),
+    )
+    # no quantization, scale factor or lag: output = exact + b_k dt, to rounding
+    np.testing.assert_allclose(g - dth, bg * dt, rtol=0, atol=1e-18)
+    np.testing.assert_allclose(a - dv, ba * dt, rtol=0, atol=1e-16)
+    assert np.all(g[:, [0, 2]] == dth[:, [0, 2]])
+
+
+def test_bias_instability_needs_rng(stream_10min):
+    from linerr.sensors import Draw, SensorSet, SourceSpec, corrupt_increments
+
+    dth, dv, dt = stream_10min
+    sset = SensorSet("gm", (SourceSpec("gyro.bias_instability.x", 1e-6, correlation_time=9.0),))
+    with pytest.raises(LinerrError, match="bias instability is on; pass an explicit rng"):
+        corrupt_increments(dth, dv, dt, sset, Draw("gm", {"gyro.bias_instability.x": 1e-6}))
+    with pytest.raises(LinerrError, match="must be >= 0"):
+        corrupt_increments(dth, dv, dt, sset, Draw("gm", {"gyro.bias_instability.x": -1e-6}))
+
+
+def test_bias_instability_inputs():
+    from linerr.sensors import SensorSet, SourceSpec, error_inputs
+
+    sset = SensorSet("gm", (SourceSpec("accel.bias_instability.x", 2e-4, correlation_time=60.0),))
+    inputs = error_inputs(np.zeros((10, 3)), np.zeros((10, 3)), 0.02, sset)
+    assert inputs.names == ()
+    assert inputs.markov_names == ("accel.bias_instability.x",)
+    assert inputs.markov_sigma.tolist() == [2e-4]
+    assert inputs.markov_time.tolist() == [60.0]

@@ -295,3 +295,67 @@ def test_scenario_show_expand_is_the_same_scenario() -> None:
         assert (b.tolerance, b.sign) == (pytest.approx(a.tolerance, rel=1e-12), a.sign)
     assert expanded.limits == bundled.limits
     assert expanded.analysis == bundled.analysis
+
+
+# ------------------------------------------------------------ bias instability (Gauss-Markov)
+def _gm_table(**gyro):
+    return {"set": "ideal", "gyro": {"bias_instability": gyro}}
+
+
+def test_bias_instability_in_a_set_and_round_trip():
+    from linerr.sensors import parse_sensor_set, sensor_set_toml
+    from linerr.tomlfile import parse_toml_text
+
+    s = parse_sensor_set(
+        {
+            "set": "tactical",
+            "gyro": {"bias_instability": {"all": "0.5 deg/hr", "correlation_time": "5 min"}},
+            "accel": {
+                "bias_instability": {
+                    "all": "50 ug",
+                    "correlation_time": {"all": "600 s", "z": "100 s"},
+                }
+            },
+        }
+    )
+    src = s.source("gyro.bias_instability.z")
+    assert src.tolerance == pytest.approx(0.5 * math.pi / 180 / 3600, rel=1e-12)
+    assert src.correlation_time == pytest.approx(300.0, rel=1e-12)
+    assert s.source("accel.bias_instability.z").correlation_time == pytest.approx(100.0)
+    assert s.source("accel.bias_instability.x").correlation_time == pytest.approx(600.0)
+    text = sensor_set_toml(s, table="")
+    back = parse_sensor_set(parse_toml_text(text, "round-trip"))
+    for a, b in zip(s.sources, back.sources, strict=True):
+        assert a.name == b.name
+        assert b.tolerance == pytest.approx(a.tolerance, rel=1e-14)
+        assert b.correlation_time == pytest.approx(a.correlation_time, rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("table", "match"),
+    [
+        ({"all": "0.5 deg/hr"}, "needs correlation_time"),
+        ("0.5 deg/hr", "needs correlation_time"),
+        ({"all": "0.5 deg/hr", "correlation_time": "0 s"}, r"correlation_time\.all: must be > 0"),
+        ({"all": "0.5 deg/hr", "correlation_time": "-3 s"}, "must be > 0"),
+        ({"all": "0.5 deg/hr", "correlation_time": "300"}, "correlation_time"),
+        ({"all": "0.5 deg/hr", "correlation_time": "300 m"}, "correlation_time"),
+        ({"all": "0.5", "correlation_time": "300 s"}, r"bias_instability\.all"),
+        ({"all": "-0.5 deg/hr", "correlation_time": "300 s"}, "negative tolerance"),
+        ({"all": "0.5 deg/hr", "correlation_time": {"q": "3 s"}}, r'unknown axis "q"'),
+    ],
+)
+def test_bias_instability_bad_tables(table, match):
+    from linerr.sensors import parse_sensor_set
+
+    with pytest.raises(LinerrError, match=match):
+        parse_sensor_set({"set": "ideal", "gyro": {"bias_instability": table}})
+
+
+def test_correlation_time_refused_on_other_terms():
+    from linerr.sensors import parse_sensor_set
+
+    with pytest.raises(LinerrError, match="only a Gauss-Markov term"):
+        parse_sensor_set(
+            {"set": "ideal", "gyro": {"bias": {"all": "1 deg/hr", "correlation_time": "1 s"}}}
+        )

@@ -109,7 +109,8 @@ def test_term_spec_validation():
 def test_every_term_display_unit_has_its_dimension():
     for prefix, term in TERMS.items():
         key = term.axis_keys[0]
-        src = SourceSpec(f"{prefix}.{key}", 1.0)
+        tau = 1.0 if term.kind == "gauss_markov" else 0.0
+        src = SourceSpec(f"{prefix}.{key}", 1.0, correlation_time=tau)
         assert src.display_unit == term.display_unit
 
 
@@ -159,3 +160,34 @@ def test_unknown_group_rejected():
         source_names(s, "gyro.bais")
     with pytest.raises(LinerrError, match=r"no source"):
         s.source("gyro.g_dependent.xx")
+
+
+# ------------------------------------------------------------ bias instability (Gauss-Markov)
+def test_bias_instability_terms():
+    from linerr.sensors import KINDS, TERMS
+    from linerr.sensors.spec import PLAUSIBLE_MAX
+
+    assert "gauss_markov" in KINDS
+    for sensor, unit in (("gyro", "deg/hr"), ("accel", "ug")):
+        spec = TERMS[f"{sensor}.bias_instability"]
+        assert spec.kind == "gauss_markov"
+        assert spec.display_unit == unit
+        assert f"{sensor}.bias_instability" in PLAUSIBLE_MAX
+    src = SourceSpec("gyro.bias_instability.y", 1e-6, correlation_time=300.0)
+    assert src.kind == "gauss_markov"
+    assert src.correlation_time == 300.0
+
+
+@pytest.mark.parametrize("tau", [0.0, -5.0, float("inf"), float("nan")])
+def test_bias_instability_needs_a_positive_correlation_time(tau):
+    with pytest.raises(LinerrError, match=r"gyro\.bias_instability\.x: correlation_time must"):
+        SourceSpec("gyro.bias_instability.x", 1e-6, correlation_time=tau)
+
+
+def test_bias_instability_bad_inputs():
+    with pytest.raises(LinerrError, match="negative tolerance"):
+        SourceSpec("accel.bias_instability.x", -1e-4, correlation_time=60.0)
+    with pytest.raises(LinerrError, match="correlation_time must be a number"):
+        SourceSpec("accel.bias_instability.x", 1e-4, correlation_time="60 s")  # type: ignore[arg-type]
+    with pytest.raises(LinerrError, match="only allowed on a gauss_markov term"):
+        SourceSpec("gyro.bias.x", 1e-6, correlation_time=60.0)

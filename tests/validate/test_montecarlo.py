@@ -76,3 +76,83 @@ def test_compare_monte_carlo_synthetic():
         assert out[o].n_tested == k - 1  # t = 0 excluded
         assert out[o].fraction_inside >= 0.9
     assert hp["median"] == pytest.approx(1.0, abs=0.1)
+
+
+# ------------------------------------------------------ Gauss-Markov sources: MC vs covariance
+@pytest.fixture(scope="module")
+def short_thesis():
+    """The thesis scenario's first 300 s (climb, turns, a snap roll) and its simulator options."""
+    from linerr.scenario import load_scenario
+
+    sc = load_scenario("thesis")
+    return sc.trajectory(duration=300.0), sc.simulator_options()
+
+
+def _mc_against_covariance(traj, opts, sset, gravity, *, budget_sset=None, budget_gravity=None):
+    from linerr.nav import monte_carlo
+    from linerr.propagate import error_budget
+    from linerr.validate import compare_monte_carlo
+    from linerr.validate.metrics import noise_floors
+
+    mc = monte_carlo(traj, sset, 400, seed=11, workers=1, gravity=gravity, **opts)
+    bud = error_budget(
+        traj,
+        sset if budget_sset is None else budget_sset,
+        vertical=opts["vertical"],
+        gravity=gravity if budget_gravity is None else budget_gravity,
+    )
+    outs, _ = compare_monte_carlo(mc, bud.covariance, noise_floors(sset, traj.earth))
+    return outs
+
+
+def _gm_sensors(tau_gyro: str = "100 s"):
+    from linerr.sensors import parse_sensor_set
+
+    return parse_sensor_set(
+        {
+            "set": "ideal",
+            "gyro": {"bias_instability": {"all": "2 deg/hr", "correlation_time": tau_gyro}},
+            "accel": {"bias_instability": {"all": "300 ug", "correlation_time": "60 s"}},
+        }
+    )
+
+
+def test_monte_carlo_gauss_markov_bias_matches_covariance(short_thesis):
+    """400 seeded nonlinear runs with random GM gyro and accelerometer biases against the
+    covariance's shaping states: the project's rule (at least 95 % of the tested times inside
+    the pointwise 99 % chi-square band, about +-9.5 % at N = 400) for every output."""
+    traj, opts = short_thesis
+    outs = _mc_against_covariance(traj, opts, _gm_sensors(), None)
+    for name, out in outs.items():
+        assert out.n_tested > 200, name
+        assert out.fraction_inside >= 0.95, (name, out.summary())
+
+
+def test_monte_carlo_detects_a_wrong_correlation_time(short_thesis):
+    """The same runs against a covariance whose gyro correlation time is 4x too long fail the
+    rule: the test has the power to see a model error of that size."""
+    traj, opts = short_thesis
+    outs = _mc_against_covariance(traj, opts, _gm_sensors(), None, budget_sset=_gm_sensors("400 s"))
+    assert min(out.fraction_inside for out in outs.values()) < 0.95
+
+
+def test_monte_carlo_gravity_matches_covariance(short_thesis):
+    """Gravity anomaly and deflection (first-order Markov in distance) in both branches; the
+    values are exaggerated (3000 mGal, 500 arcsec, 2 nmi) so the errors stand far above the
+    algorithm's own and the 300 s flight decorrelates the field several times."""
+    from linerr.gravity import parse_gravity
+    from linerr.sensors import load_sensor_set
+
+    traj, opts = short_thesis
+    gravity = parse_gravity(
+        {
+            "anomaly": "3000 mGal",
+            "anomaly_correlation_distance": "2 nmi",
+            "deflection": "500 arcsec",
+            "deflection_correlation_distance": "2 nmi",
+        }
+    )
+    outs = _mc_against_covariance(traj, opts, load_sensor_set("ideal"), gravity)
+    for name, out in outs.items():
+        assert out.n_tested > 200, name
+        assert out.fraction_inside >= 0.95, (name, out.summary())
