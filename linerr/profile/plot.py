@@ -6,7 +6,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -112,6 +112,34 @@ def timeline_rows(trajectory: Trajectory) -> list[TimelineRow]:
     return rows
 
 
+def _timeline_strip(ax: Any, trajectory: Trajectory) -> None:
+    """The segment timeline as a strip: one bar per segment on the time axis, coloured by kind,
+    numbered as in the timeline table."""
+    kinds: dict[str, str] = {}
+    for s in trajectory.segments:
+        color = kinds.setdefault(s.kind, f"C{len(kinds) % 10}")
+        t0, t1 = s.t_start / 60.0, s.t_end / 60.0
+        ax.broken_barh([(t0, max(t1 - t0, 1e-3))], (0.0, 1.0), color=color, alpha=0.75)
+        if t1 - t0 > trajectory.duration / 60.0 / 60.0:
+            ax.text(0.5 * (t0 + t1), 0.5, str(s.index), ha="center", va="center", fontsize=7)
+    ax.set_yticks([])
+    ax.set_xlim(0.0, trajectory.duration / 60.0)
+    ax.set_ylim(0.0, 1.0)
+    ax.set_xlabel("time, min")
+    ax.set_title("segment timeline (numbers as in the timeline table)", loc="right", fontsize=9)
+    from matplotlib.patches import Patch
+
+    handles = [Patch(color=c, alpha=0.75, label=k.replace("_", " ")) for k, c in kinds.items()]
+    ax.legend(
+        handles=handles,
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.12),
+        ncol=8,
+        frameon=False,
+        fontsize=8,
+    )
+
+
 def plot_profile(
     trajectory: Trajectory,
     path: str | Path | None = None,
@@ -123,7 +151,7 @@ def plot_profile(
 
     Panels: altitude, speed and Mach, flight-path angle, roll, pitch, heading, load factor, body
     rates ``omega_ib^b`` and the ground track (north/east distance from the start, nmi), with the
-    segment timeline beside them. Segment boundaries are marked. The library does not use pyplot
+    segment timeline as its own strip (roll unwrapped, so a snap roll reads as a full turn). Segment boundaries are marked. The library does not use pyplot
     (and so never selects a backend): without ``fig`` the figure is a standalone
     :class:`matplotlib.figure.Figure`, which saves anywhere and displays in a notebook.
 
@@ -133,7 +161,7 @@ def plot_profile(
     path : str or Path, optional
         Also save the figure to this image file (PNG, SVG or PDF by extension; 110 dpi).
     fig : matplotlib.figure.Figure, optional
-        An empty figure to draw the 5 x 2 panel grid into (e.g. ``plt.figure(figsize=(13,
+        An empty figure to draw the panels (4 x 2, the ground track, the timeline strip) into (e.g. ``plt.figure(figsize=(13,
         15))``); default a new 13 x 15 in figure.
     rate : float
         Plot sampling rate, Hz (snap rolls are always sampled at >= 50 Hz).
@@ -156,8 +184,20 @@ def plot_profile(
     deg = np.degrees
     if fig is None:
         fig = Figure(figsize=(13, 15))
-    fig.set_layout_engine("constrained")
-    ax = fig.subplots(5, 2).ravel()
+    # a fixed layout (no layout engine: a fraction of its cost), margins for the 13 x 15 in figure
+    gs = fig.add_gridspec(
+        6,
+        2,
+        height_ratios=(1, 1, 1, 1, 1.15, 0.32),
+        left=0.07,
+        right=0.93,
+        top=0.955,
+        bottom=0.035,
+        hspace=0.5,
+        wspace=0.25,
+    )
+    ax = [fig.add_subplot(gs[i // 2, i % 2]) for i in range(8)]
+    ax += [fig.add_subplot(gs[4, :]), fig.add_subplot(gs[5, :])]
     ax[0].plot(tm, st.alt / FOOT)
     ax[0].set_ylabel("altitude, ft")
     ax[1].plot(tm, st.speed / FOOT, label="true airspeed")
@@ -167,8 +207,8 @@ def plot_profile(
     twin.set_ylabel("Mach", color="C1")
     ax[2].plot(tm, deg(st.flight_path))
     ax[2].set_ylabel("flight-path angle, deg")
-    ax[3].plot(tm, _gap_at_wraps(deg(st.euler[:, 0])))
-    ax[3].set_ylabel("roll, deg (wraps at +-180)")
+    ax[3].plot(tm, deg(np.unwrap(st.euler[:, 0])))
+    ax[3].set_ylabel("roll, deg (unwrapped)")
     ax[4].plot(tm, deg(st.euler[:, 1]))
     ax[4].set_ylabel("pitch, deg")
     ax[5].plot(tm, _gap_at_wraps(deg(st.euler[:, 2]) % 360.0))
@@ -192,14 +232,11 @@ def plot_profile(
             a.axvline(s.t_start / 60.0, color="0.85", linewidth=0.6, zorder=0)
         a.set_xlabel("time, min")
         a.grid(True, alpha=0.3)
-    ax[9].axis("off")
-    lines = [
-        f"{r.index:>2} {r.label[:30]:<30} {r.t_start_s:7.1f} {r.t_end_s:7.1f}"
-        for r in timeline_rows(trajectory)
-    ]
-    ax[9].text(0.0, 1.0, "\n".join(lines), family="monospace", fontsize=7, va="top")
+    _timeline_strip(ax[9], trajectory)
     name = trajectory.profile.name if trajectory.profile is not None else "profile"
-    fig.suptitle(f"{name}: {trajectory.earth.name} earth, {t_end / 60.0:.1f} min")
+    fig.suptitle(
+        f"Flight profile '{name}': {t_end / 60.0:.1f} min, earth model {trajectory.earth.name}"
+    )
     if path is not None:
         from linerr.fileio import save_figure
 

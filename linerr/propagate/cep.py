@@ -27,7 +27,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from linerr.errors import LinerrError
 
-__all__ = ["cep", "cep_circular_approx", "cep_from_covariance", "probability_within"]
+__all__ = [
+    "N_THETA",
+    "cep",
+    "cep_circular_approx",
+    "cep_coefficients",
+    "cep_from_covariance",
+    "probability_within",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -77,6 +84,17 @@ def _fit() -> FloatArray:
     c = 0.5 * (lo + hi)
     coef: FloatArray = np.asarray(cheb.chebfit(x, c, _DEGREE), dtype=np.float64)
     return coef
+
+
+N_THETA = _N_THETA
+"""Midpoint nodes over [0, pi/2] of :func:`probability_within`."""
+
+
+def cep_coefficients() -> FloatArray:
+    """The Chebyshev coefficients of ``c(rho)``, ``rho = sqrt(l2 / l1)``, in ``x = 2 rho - 1``
+    (a copy): ``CEP = sqrt(l1) chebval(x, coefficients)``. Other evaluators of the same CEP (the
+    report's what-if page) use these, so they agree with :func:`cep` to rounding."""
+    return np.array(_fit(), dtype=np.float64)
 
 
 def cep(l1: ArrayLike, l2: ArrayLike) -> Any:

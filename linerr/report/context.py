@@ -64,6 +64,8 @@ def num_table(
     caption: str,
     columns: Sequence[str],
     rows: Sequence[Sequence[Any]],
+    *,
+    label: str = "",
 ) -> Table:
     """A table whose numeric cells are printed with :func:`fmt_num` and kept raw for the CSV.
 
@@ -80,6 +82,8 @@ def num_table(
         Column headers.
     rows : sequence of sequences
         Cells: strings, or numbers (int, float, None).
+    label : str
+        Cross-reference label (default ``tab:NAME``), see :mod:`linerr.report.numbering`.
 
     Returns
     -------
@@ -106,7 +110,7 @@ def num_table(
                     raw.append(repr(float(c)))
         shown.append(tuple(cells))
         data.append(tuple(raw))
-    return Table(name, caption, tuple(columns), tuple(shown), tuple(data))
+    return Table(name, caption, tuple(columns), tuple(shown), tuple(data), label)
 
 
 def report_unit(output: str) -> str:
@@ -184,6 +188,11 @@ class Context:
         Processes for the Monte Carlo runs.
     svg : bool
         Also write every figure as SVG.
+    histories : dict
+        Figure name -> its plotted series, written to ``data/histories.nc.gz``.
+    second : Any
+        An optional second scenario shown beside this one (the alignment hook,
+        :mod:`linerr.report.sections.alignment`).
     """
 
     scenario: Any
@@ -201,6 +210,8 @@ class Context:
     sensor_set: Any = None
     budget: Any = None
     vertical: Any = None
+    histories: dict[str, Any] = field(default_factory=dict)
+    second: Any = None
 
     @property
     def fig_dir(self) -> Path:
@@ -216,6 +227,31 @@ class Context:
     def seed(self) -> int:
         """The scenario's seed."""
         return int(self.scenario.analysis.seed)
+
+    def save(self, fig: Any, name: str, *, colors: int | None = None) -> Path:
+        """Write a figure as ``figures/NAME.png`` (150 dpi) and, with :attr:`svg`, ``.svg``.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure
+        name : str
+            File stem.
+        colors : int, optional
+            PNG palette size (default :data:`linerr.report.figures.PNG_COLORS`).
+
+        Returns
+        -------
+        Path
+            The PNG.
+        """
+        from linerr.report.figures import PNG_COLORS, save_figure
+
+        return save_figure(fig, self.fig_dir, name, svg=self.svg, colors=colors or PNG_COLORS)
+
+    def keep(self, name: str, series: Sequence[Any]) -> None:
+        """Keep a figure's plotted histories (its :class:`~linerr.report.figures.Series`) for
+        the report's one netCDF file of histories (:mod:`linerr.report.histories`)."""
+        self.histories[name] = list(series)
 
     def say(self, text: str) -> None:
         """Send one progress line (with the elapsed time) to the callback.

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import csv
 import io
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,9 @@ class Table:
     columns: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
     data: tuple[tuple[Any, ...], ...] = ()
+    label: str = ""
+    """Cross-reference label (``tab:limits``): ``{ref:tab:limits}`` in any paragraph becomes a
+    link reading "Table N", numbered when the page is built."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,8 @@ class Figure:
 
     path: Path
     caption: str
+    label: str = ""
+    """Cross-reference label (``fig:cep``), as :attr:`Table.label`."""
 
 
 @dataclass
@@ -52,6 +58,8 @@ class Section:
     title: str
     anchor: str
     blocks: list[str | Table | Figure] = field(default_factory=list)
+    lead: bool = False
+    """A lead section (the decision summary) is placed before the contents, unnumbered."""
 
     def add(self, block: str | Table | Figure) -> None:
         """Append a paragraph, a table or a figure.
@@ -80,36 +88,50 @@ _TEMPLATE = """<!DOCTYPE html>
 <title>{{ doc.title }}</title>
 <style>
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; margin: 0 auto;
-       max-width: 1100px; padding: 1.5em 2em; color: #1b1b1b; line-height: 1.45; }
-h1 { margin-bottom: 0.1em; } .subtitle { color: #555; margin-top: 0; }
+       max-width: 1180px; padding: 1em 2em; color: #1b1b1b; line-height: 1.4; }
+h1 { margin: 0.2em 0 0.1em; font-size: 1.6em; } .subtitle { color: #555; margin-top: 0; }
 h2 { border-bottom: 2px solid #3a6ea5; padding-bottom: 0.2em; margin-top: 2em; }
-nav ul { columns: 2; list-style: none; padding-left: 1em; }
-nav a { color: #3a6ea5; text-decoration: none; }
-table { border-collapse: collapse; margin: 0.8em 0 1.4em; font-size: 0.88em; }
-th, td { border: 1px solid #c8c8c8; padding: 0.25em 0.6em; text-align: right; }
-th { background: #eef3f9; } td:first-child, th:first-child { text-align: left; }
+section.lead h2 { margin-top: 0.6em; }
+nav ul { columns: 3; list-style: none; padding-left: 1em; font-size: 0.92em; }
+a { color: #3a6ea5; text-decoration: none; } a:hover { text-decoration: underline; }
+table { border-collapse: collapse; margin: 0.5em 0 1.2em; font-size: 0.84em; }
+th, td { border: 1px solid #c8c8c8; padding: 0.2em 0.5em; vertical-align: top; }
+th { background: #eef3f9; text-align: left; font-weight: 600; }
+td.num { text-align: right; white-space: nowrap; } td.txt { text-align: left; }
 caption { caption-side: top; text-align: left; font-weight: 600; padding-bottom: 0.3em; }
-.tablewrap { overflow-x: auto; max-width: 100%; } td { max-width: 36em; }
+.tablewrap { max-width: 100%; overflow-x: auto; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #333; } footer { margin-top: 3em; color: #666;
-font-size: 0.85em; }
+font-size: 0.85em; } ul.verdicts { padding-left: 1.2em; margin: 0.3em 0; }
 .pass { color: #1a7f37; font-weight: 600; } .fail { color: #b42318; font-weight: 600; }
+.note { color: #555; font-size: 0.9em; }
 </style></head><body>
-<h1>{{ doc.title }}</h1><p class="subtitle">{{ doc.subtitle }}</p>
-<nav><ul>{% for s in doc.sections %}<li><a href="#{{ s.anchor }}">{{ s.title }}</a></li>
-{% endfor %}</ul></nav>
-{% for s in doc.sections %}<section id="{{ s.anchor }}"><h2>{{ s.title }}</h2>
-{% for b in s.blocks %}{% if b is string %}<p>{{ b | safe }}</p>
-{% elif b.columns is defined %}<div class="tablewrap"><table><caption>{{ b.caption }}
- <small>(data: {{ b.name }}.csv)</small></caption>
+<h1>{{ doc.title }}</h1><p class="subtitle">{{ doc.subtitle | safe }}</p>
+{% macro block(b) %}{% if b is string %}<p>{{ b | safe }}</p>
+{% elif b.columns is defined %}<div class="tablewrap"><table id="{{ b.label or b.name }}">
+<caption>{{ b.caption | safe }} <small>(data: {{ b.name }}.csv)</small></caption>
 <tr>{% for c in b.columns %}<th>{{ c }}</th>{% endfor %}</tr>
-{% for r in b.rows %}<tr>{% for c in r %}<td>{{ c | safe }}</td>{% endfor %}</tr>{% endfor %}
-</table></div>
-{% else %}<figure><img alt="{{ b.caption }}" src="data:image/png;base64,{{ embed(b.path) }}">
-<figcaption>{{ b.caption }} <small>({{ b.path.name }})</small></figcaption></figure>
-{% endif %}{% endfor %}</section>
+{% for r in b.rows %}<tr>{% for c in r %}<td class="{{ kind(c) }}">{{ c | safe }}</td>{% endfor %}</tr>
+{% endfor %}</table></div>
+{% else %}<figure id="{{ b.label or b.path.stem }}"><img alt="{{ b.caption | striptags }}"
+ src="data:image/png;base64,{{ embed(b.path) }}">
+<figcaption>{{ b.caption | safe }} <small>({{ b.path.name }})</small></figcaption></figure>
+{% endif %}{% endmacro %}
+{% for s in doc.sections if s.lead %}<section id="{{ s.anchor }}" class="lead"><h2>{{ s.title }}</h2>
+{% for b in s.blocks %}{{ block(b) }}{% endfor %}</section>
+{% endfor %}<nav><h2>Contents: the evidence</h2><ul>{% for s in doc.sections if not s.lead %}
+<li><a href="#{{ s.anchor }}">{{ s.title }}</a></li>{% endfor %}</ul></nav>
+{% for s in doc.sections if not s.lead %}<section id="{{ s.anchor }}"><h2>{{ s.title }}</h2>
+{% for b in s.blocks %}{{ block(b) }}{% endfor %}</section>
 {% endfor %}<footer>{{ doc.footer }}</footer></body></html>
 """
+
+_NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _kind(cell: str) -> str:
+    """CSS class of a cell: ``num`` (right-aligned) for numbers and ``n/a``, else ``txt``."""
+    return "num" if cell == "n/a" or _NUMERIC.match(cell.strip()) else "txt"
 
 
 def _embed(path: Path) -> str:
@@ -130,7 +152,7 @@ def render_html(doc: Document) -> str:
     """
     env = jinja2.Environment(autoescape=jinja2.select_autoescape(default=True))
     template = env.from_string(_TEMPLATE)
-    return template.render(doc=doc, embed=_embed)
+    return template.render(doc=doc, embed=_embed, kind=_kind)
 
 
 def write_table_csv(table: Table, folder: Path) -> Path:

@@ -93,6 +93,9 @@ class Series:
         Draw as a symmetric +-values band (one-sigma envelope) instead of a line.
     mirror : bool
         Draw the line at +values and at -values (a three-sigma bound).
+    reference : bool
+        A comparison curve drawn thin that does not set the panel's scale: where it leaves the
+        panel, its peak is printed in the panel's corner.
     """
 
     label: str
@@ -101,6 +104,7 @@ class Series:
     style: Mapping[str, Any]
     band: bool = False
     mirror: bool = False
+    reference: bool = False
 
 
 REPORT_STYLE: Mapping[str, Any] = {
@@ -135,10 +139,14 @@ def _grid(ax: Any) -> None:
     ax.grid(True, alpha=_GRID_ALPHA)
 
 
+DPI = 150
+"""Resolution of the report's PNG figures."""
+
+
 def _save_to(fig: Figure, path: str | Path | None) -> Figure:
     if path is not None:
         with _style():
-            write_figure(fig, path, dpi=100)
+            write_figure(fig, path, dpi=DPI)
     return fig
 
 
@@ -185,8 +193,40 @@ def _band_handles(bands: Sequence[tuple[float, float, str, str]], t_end_s: float
     return [Patch(color=c, alpha=0.3, label=lab) for lab, c in seen.items()]
 
 
-def save_figure(fig: Figure, folder: Path, name: str, *, svg: bool = True) -> Path:
-    """Save ``fig`` as ``folder/NAME.png`` (100 dpi) and, optionally, ``.svg``.
+PNG_COLORS = 16
+"""Palette size of the report's PNGs: line figures use a dozen colours and their antialiased
+edges, so an adaptive 16-colour palette keeps them visually unchanged at a quarter of the size
+(stacked charts and the profile ask for more)."""
+
+
+def _quantized_png(fig: Figure, colors: int) -> bytes:
+    """The figure rendered at :data:`DPI` (Agg, in memory) as a palette PNG of at most
+    ``colors`` colours."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    old_dpi = fig.dpi
+    canvas = FigureCanvasAgg(fig)
+    try:
+        fig.set_dpi(DPI)
+        canvas.draw()
+        rgba = np.asarray(canvas.buffer_rgba())
+        im = Image.fromarray(rgba[..., :3])
+    finally:
+        fig.set_dpi(old_dpi)
+    q = im.quantize(colors=colors, method=Image.Quantize.FASTOCTREE)
+    out = io.BytesIO()
+    q.save(out, format="PNG", compress_level=6, dpi=(DPI, DPI))
+    return out.getvalue()
+
+
+def save_figure(
+    fig: Figure, folder: Path, name: str, *, svg: bool = True, colors: int = PNG_COLORS
+) -> Path:
+    """Save ``fig`` as ``folder/NAME.png`` (:data:`DPI`, 150 dpi, a palette of ``colors``
+    colours) and, optionally, ``.svg`` (vector, full colour).
 
     Parameters
     ----------
@@ -197,16 +237,22 @@ def save_figure(fig: Figure, folder: Path, name: str, *, svg: bool = True) -> Pa
         File stem.
     svg : bool
         Also write the SVG.
+    colors : int
+        PNG palette size (2-256).
 
     Returns
     -------
     Path
         The PNG.
     """
+    from linerr.fileio import atomic_open
+
     folder.mkdir(parents=True, exist_ok=True)
     png = folder / f"{name}.png"
     with _style():
-        write_figure(fig, png, dpi=100)
+        data = _quantized_png(fig, int(colors))
+        with atomic_open(png, "wb") as handle:
+            handle.write(data)
         if svg:
             write_figure(fig, folder / f"{name}.svg")
     return png
@@ -243,7 +289,7 @@ def plot_error_grid(
         An empty figure to draw into; default a new standalone one, 13 in wide and 2.9 in per row
         of panels plus 1.3 in for the title and legend.
     path : str or Path, optional
-        Also save the figure there (100 dpi; the suffix picks the format).
+        Also save the figure there (150 dpi; the suffix picks the format).
 
     Returns
     -------
@@ -260,6 +306,93 @@ def plot_error_grid(
                 _grid(ax)
         _draw_error_grid(axes, series, units, title, segments, outputs, bounds)
     return _save_to(fig, path)
+
+
+def fixed_layout(
+    fig: Figure,
+    *,
+    legend_rows: int = 0,
+    left: float = 0.75,
+    hspace: float = 0.35,
+    wspace: float = 0.25,
+) -> None:
+    """A fixed layout (margins in inches, no layout engine: no text-extent passes, a
+    fraction of constrained layout's cost): the title on top, a figure legend of
+    ``legend_rows`` rows below the panels."""
+    w, h = fig.get_size_inches()
+    bottom = 0.55 + 0.24 * legend_rows
+    fig.subplots_adjust(
+        left=left / w,
+        right=1.0 - 0.2 / w,
+        top=1.0 - 0.55 / h,
+        bottom=bottom / h,
+        hspace=hspace,
+        wspace=wspace,
+    )
+
+
+def _panel_limits(ax: Any, spans: list[FloatArray]) -> None:
+    """Y limits from the scale-setting data only (10 % headroom; a flat line gets +-1e-12)."""
+    finite = [np.abs(v[np.isfinite(v)]) for v in spans]
+    finite = [v for v in finite if v.size]
+    if not finite:
+        return
+    lo = min(float(np.nanmin(v)) for v in spans if np.isfinite(v).any())
+    hi = max(float(np.nanmax(v)) for v in spans if np.isfinite(v).any())
+    pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1e-12)
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+def _off_scale_note(ax: Any, series: Sequence[Series], out: str) -> None:
+    """Print the peak of every reference curve that leaves the panel, in its upper-left corner."""
+    lo, hi = ax.get_ylim()
+    notes = []
+    for s in series:
+        if not s.reference or out not in s.values:
+            continue
+        v = np.asarray(s.values[out], dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size and (v.max() > hi or v.min() < lo):
+            k = int(np.argmax(np.abs(v)))
+            notes.append(f"{s.label.split(' (')[0]}: peak {v[k]:.3g}")
+    if notes:
+        ax.text(
+            0.01,
+            0.98,
+            "off scale: " + "; ".join(notes),
+            transform=ax.transAxes,
+            va="top",
+            ha="left",
+            fontsize=7.5,
+            color="0.3",
+            bbox={"facecolor": "white", "alpha": 0.85, "lw": 0, "pad": 1.5},
+        )
+
+
+def _draw_panel(ax: Any, series: Sequence[Series], out: str) -> None:
+    spans: list[FloatArray] = []
+    for s in series:
+        if out not in s.values:
+            continue
+        t_min = np.asarray(s.time_s) / 60.0
+        v = np.asarray(s.values[out], dtype=float)
+        style = dict(s.style)
+        if s.reference:
+            style["lw"] = min(float(style.get("lw", 1.0)), 1.0)
+        if s.band:
+            ax.fill_between(t_min, -v, v, label=s.label, lw=0, **style)
+            spans += [v, -v]
+        else:
+            ax.plot(t_min, v, label=s.label, **style)
+            if s.mirror:
+                ax.plot(t_min, -v, **style)
+                spans.append(-v)
+            if not s.reference:
+                spans.append(v)
+    if not spans:  # only references: let them set the scale
+        spans = [np.asarray(s.values[out], dtype=float) for s in series if out in s.values]
+    _panel_limits(ax, spans)
+    _off_scale_note(ax, series, out)
 
 
 def _draw_error_grid(
@@ -279,43 +412,106 @@ def _draw_error_grid(
     for k, out in enumerate(outputs):
         ax = axes[k // ncol][k % ncol]
         _mark(ax, bands, t_end)
-        for s in series:
-            if out not in s.values:
-                continue
-            t_min = np.asarray(s.time_s) / 60.0
-            v = np.asarray(s.values[out])
-            if s.band:
-                ax.fill_between(t_min, -v, v, label=s.label, lw=0, **s.style)
-            else:
-                ax.plot(t_min, v, label=s.label, **s.style)
-                if s.mirror:
-                    ax.plot(t_min, -v, **s.style)
+        _draw_panel(ax, series, out)
         if bounds and out in bounds:
             tb, b = bounds[out]
+            ylim = ax.get_ylim()
             ax.plot(np.asarray(tb) / 60.0, b, color="#b42318", ls=":", lw=1.3, label="spec limit")
             ax.plot(np.asarray(tb) / 60.0, -np.asarray(b), color="#b42318", ls=":", lw=1.3)
+            ax.set_ylim(min(ylim[0], -np.nanmax(b) * 1.05), max(ylim[1], np.nanmax(b) * 1.05))
         ax.set_title(OUTPUT_LABELS.get(out, out))
         ax.set_ylabel(f"[{units.get(out, '')}]")
         ax.set_xlim(0.0, t_end / 60.0)
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
-        if k // ncol == nrow - 1:
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=False)
+        if k // ncol == nrow - 1 or k + ncol >= n:
             ax.set_xlabel("time [min]")
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if bounds:
-        for row in axes:
-            for ax in row:
-                h, lab = ax.get_legend_handles_labels()
-                if "spec limit" in lab and "spec limit" not in labels:
-                    handles.append(h[lab.index("spec limit")])
-                    labels.append("spec limit")
+    handles: list[Any] = []
+    labels: list[str] = []
+    for row in axes:
+        for ax in row:
+            for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+                if lab not in labels and not lab.startswith("_"):
+                    handles.append(h)
+                    labels.append(lab)
     extra = _band_handles(bands, t_end)
     handles += extra
     labels += [h.get_label() for h in extra]
-    fig.suptitle(title, fontsize=12.5, fontweight="bold")
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), frameon=False)
-    fig.tight_layout(rect=(0, 0.075 if len(labels) > 5 else 0.05, 1, 0.96))
+    fig.suptitle(title, fontsize=12.5, fontweight="bold", y=1.0 - 0.12 / fig.get_figheight())
+    ncol_legend = min(len(labels), 4)
+    fixed_layout(fig, legend_rows=int(np.ceil(len(labels) / max(ncol_legend, 1))), hspace=0.42)
+    fig.legend(handles, labels, loc="lower center", ncol=ncol_legend, frameon=False)
+
+
+OTHER_SHARE = 2.0
+"""Groups whose share stays below this (%) in every panel and at every time are merged as
+"other" in the stacked chart."""
+
+_FAMILIES: tuple[tuple[str, ...], ...] = (
+    ("#08306b", "#2171b5", "#6baed6", "#9ecae1", "#3f007d", "#807dba"),  # blues / purples
+    ("#7f2704", "#d94801", "#fd8d3c", "#fdd0a2", "#8c2d04", "#fe9929"),  # oranges
+    ("#00441b", "#238b45", "#74c476", "#c7e9c0", "#005a32", "#41ab5d"),  # greens
+    ("#67000d", "#cb181d", "#fb6a4a", "#fcbba1", "#a50f15", "#ef3b2c"),  # reds
+)
+
+
+def merge_small_groups(
+    shares: Mapping[str, Mapping[str, Sequence[float]]], threshold: float = OTHER_SHARE
+) -> dict[str, dict[str, list[float]]]:
+    """Merge the groups below ``threshold`` % everywhere into one ``"other"`` entry.
+
+    Parameters
+    ----------
+    shares : mapping output -> group -> share (%) per time
+    threshold : float
+        Percent.
+
+    Returns
+    -------
+    dict
+        The same layout, small groups summed as ``"other"`` (last).
+    """
+    big: set[str] = set()
+    for per in shares.values():
+        for g, v in per.items():
+            if max(v, default=0.0) >= threshold:
+                big.add(g)
+    out: dict[str, dict[str, list[float]]] = {}
+    for o, per in shares.items():
+        row: dict[str, list[float]] = {}
+        other: list[float] | None = None
+        for g, v in per.items():
+            if g in big:
+                row[g] = list(v)
+            else:
+                other = list(v) if other is None else [a + b for a, b in zip(other, v, strict=True)]
+        if other is not None:
+            row["other"] = other
+        out[o] = row
+    return out
+
+
+def group_colors(groups: Sequence[str]) -> dict[str, str]:
+    """A colour per group: one hue family per sensor (first dotted part), shades within it, so
+    the groups of a sensor read together and no two groups share a colour; ``other`` is grey."""
+    sensors: list[str] = []
+    for g in groups:
+        sensor = g.split(".")[0]
+        if g != "other" and sensor not in sensors:
+            sensors.append(sensor)
+    used: dict[str, int] = {}
+    out: dict[str, str] = {}
+    for g in groups:
+        if g == "other":
+            out[g] = "#bdbdbd"
+            continue
+        sensor = g.split(".")[0]
+        fam = _FAMILIES[sensors.index(sensor) % len(_FAMILIES)]
+        k = used.get(sensor, 0)
+        used[sensor] = k + 1
+        out[g] = fam[k % len(fam)]
+    return out
 
 
 def plot_budget_bars(
@@ -339,7 +535,7 @@ def plot_budget_bars(
         An empty figure to draw into; default a new standalone one, 13 in wide and 3.6 in per row
         of panels (three per row) plus 1.4 in.
     path : str or Path, optional
-        Also save the figure there (100 dpi; the suffix picks the format).
+        Also save the figure there (150 dpi; the suffix picks the format).
 
     Returns
     -------
@@ -348,18 +544,13 @@ def plot_budget_bars(
     from matplotlib.patches import Rectangle
 
     outs = list(shares)
+    merged = merge_small_groups(shares)
     groups: list[str] = []
     for o in outs:
-        for g in shares[o]:
+        for g in merged[o]:
             if g not in groups:
                 groups.append(g)
-    gyro_c = ["#08306b", "#2171b5", "#6baed6", "#6a3d9a", "#bcbddc", "#c6dbef"]
-    accel_c = ["#a63603", "#fd8d3c", "#006d2c", "#74c476", "#8c6d31", "#e7ba52", "#969696"]
-    colors: dict[str, Any] = {}
-    for g in groups:
-        pal = gyro_c if g.startswith("gyro") else accel_c
-        used = sum(1 for k in colors if k.split(".")[0] == g.split(".")[0])
-        colors[g] = pal[used % len(pal)]
+    colors = group_colors(groups)
     ncol = min(len(outs), 3)
     nrow = int(np.ceil(len(outs) / ncol))
     with _style():
@@ -368,12 +559,11 @@ def plot_budget_bars(
         for row in axes:
             for ax in row:
                 _grid(ax)
-        _draw_bars(axes, shares, times_s, outs, groups, colors)
+        _draw_bars(axes, merged, times_s, outs, groups, colors)
         handles = [Rectangle((0, 0), 1, 1, color=colors[g]) for g in groups]
-        fig.suptitle(title, fontsize=12.5, fontweight="bold")
+        fig.suptitle(title, fontsize=12.5, fontweight="bold", y=1.0 - 0.12 / fig.get_figheight())
+        fixed_layout(fig, legend_rows=int(np.ceil(len(groups) / 5)), hspace=0.3)
         fig.legend(handles, groups, loc="lower center", ncol=min(len(groups), 5), frameon=False)
-        rows = int(np.ceil(len(groups) / 5))
-        fig.tight_layout(rect=(0, 0.035 * rows + 0.02, 1, 0.95))
     return _save_to(fig, path)
 
 
@@ -435,15 +625,16 @@ def plot_cep(
     fig : matplotlib.figure.Figure, optional
         An empty figure to draw the two panels into; default a new standalone 13 x 4.6 in one.
     path : str or Path, optional
-        Also save the figure there (100 dpi; the suffix picks the format).
+        Also save the figure there (150 dpi; the suffix picks the format).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     with _style():
-        fig = _new_figure(fig, (13, 4.6))
+        fig = _new_figure(fig, (13, 4.8))
         a1, a2 = fig.subplots(1, 2)
+        fig.subplots_adjust(left=0.06, right=0.99, top=0.93, bottom=0.3, wspace=0.15)
         _grid(a1)
         _grid(a2)
         _draw_cep(
@@ -456,7 +647,6 @@ def plot_cep(
             rate_limit_nmi_hr,
             segments,
         )
-        fig.tight_layout()
     return _save_to(fig, path)
 
 
@@ -499,7 +689,86 @@ def _draw_cep(
     a2.set_xlabel("time [min]")
     for ax in (a1, a2):
         ax.set_xlim(0, t[-1] / 60)
+        ax.set_ylim(bottom=0.0)
+        # legends below the axes, off the data (the spec-rate line included)
         ax.legend(
-            loc="upper left",
             handles=ax.get_legend_handles_labels()[0] + _band_handles(bands, float(t[-1])),
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncol=2,
+            frameon=False,
+            fontsize=8.5,
         )
+
+
+def pareto_values(result: Any) -> tuple[FloatArray, str]:
+    """The swept limit values of a :class:`linerr.allocate.ParetoResult` in report units
+    (nmi/hr for a horizontal rate; ft/s, nmi, ... for a maximum) and that unit."""
+    from linerr.units import REPORT_UNITS, to_unit
+
+    out = "horizontal_position" if result.output == "cep" else result.output
+    unit = str(REPORT_UNITS.get(out, ""))
+    v = np.asarray(result.values, dtype=float)
+    if result.label.startswith("rate"):
+        return np.asarray(to_unit(v * 3600.0, unit), dtype=float), f"{unit}/hr"
+    return (np.asarray(to_unit(v, unit), dtype=float), unit) if unit else (v, "SI")
+
+
+def plot_pareto_front(
+    result: Any,
+    *,
+    nominal_cost: float | None = None,
+    halved_cost: float | None = None,
+    fig: Figure | None = None,
+    path: str | Path | None = None,
+) -> Figure:
+    """Minimum cost against the swept limit, infeasible limits marked on the axis.
+
+    Parameters
+    ----------
+    result : linerr.allocate.ParetoResult
+    nominal_cost, halved_cost : float, optional
+        Costs of the nominal and the all-halved sets (default the result's).
+    fig : matplotlib.figure.Figure, optional
+        An empty figure; default a new 8 x 4.6 in one.
+    path : str or Path, optional
+        Also save the figure there.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    x, unit = pareto_values(result)
+    costs = np.asarray(result.costs, dtype=float)
+    ok = np.isfinite(costs)
+    nominal = result.nominal_cost if nominal_cost is None else nominal_cost
+    halved = result.halved_cost if halved_cost is None else halved_cost
+    with _style():
+        fig = _new_figure(fig, (8.0, 4.6))
+        ax = fig.subplots()
+        fig.subplots_adjust(left=0.09, right=0.7, top=0.92, bottom=0.12)
+        _grid(ax)
+        ax.plot(x[ok], costs[ok], "o-", color="#1f4e79", label="minimum cost")
+        if np.any(~ok):
+            # on the x axis itself (axes coordinates in y): an infeasible limit has no cost
+            ax.plot(
+                x[~ok],
+                np.zeros((~ok).sum()),
+                "x",
+                color="#b42318",
+                ms=9,
+                mew=2,
+                clip_on=False,
+                transform=ax.get_xaxis_transform(),
+                label="infeasible: no tolerance set meets it",
+            )
+        ax.axhline(nominal, color="0.45", ls=":", label="nominal set")
+        ax.axhline(halved, color="#e76f51", ls="--", label="'all halved' set")
+        what = OUTPUT_LABELS.get(result.output, result.output).replace(" error", "")
+        kind = "rate" if result.label.startswith("rate") else "limit"
+        ax.set_xlabel(f"{what} {kind} [{unit}]")
+        ax.set_ylabel("cost (the allocation's cost model)")
+        ax.set_ylim(bottom=0.0)
+        ax.set_title(f"Cost against spec tightness ({result.method} reading)")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=8.5)
+    return _save_to(fig, path)

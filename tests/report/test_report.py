@@ -257,3 +257,84 @@ def test_forced_report_keeps_foreign_files(tmp_path: Path) -> None:
     assert (out / "thesis.docx").read_text() == "mine"
     assert (out / "index.html").is_file()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".work.")] == []
+
+
+@pytest.mark.slow
+def test_files_are_readable_by_colleagues_and_histories_are_one_netcdf(built: Path) -> None:
+    import os
+    import stat
+
+    import xarray as xr
+
+    out = built.parent
+    umask = os.umask(0)
+    os.umask(umask)
+    for p in [out, *out.rglob("*")]:
+        mode = stat.S_IMODE(p.stat().st_mode)
+        want = (0o777 if p.is_dir() else 0o666) & ~umask
+        assert mode == want, (p, oct(mode))
+    assert not list((out / "data").glob("term_*.csv"))  # no history CSVs per figure any more
+    with xr.open_dataset(out / "data" / "histories.nc.gz") as ds:
+        assert "cep" in ds and "group_variance" in ds
+        labels = {ds[v].attrs.get("long_name", "") for v in ds.data_vars if v.startswith("series_")}
+        assert any("ideal sensors" in lab for lab in labels)
+        ideal = [v for v in ds.data_vars if "ideal sensors" in ds[v].attrs.get("long_name", "")]
+        assert len({ds[v].attrs["output"] for v in ideal}) == len(ideal)  # each run stored once
+
+
+@pytest.fixture(scope="module")
+def browser() -> Any:
+    import shutil
+
+    driver_path = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+    if not CHROMIUM.exists() or not Path(driver_path).exists():
+        pytest.skip("needs Debian's chromium and chromium-driver")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = str(CHROMIUM)
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1280,900"):
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(driver_path), options=opts)
+    yield driver
+    driver.quit()
+
+
+@pytest.mark.slow
+def test_first_screen_is_the_decision(built: Path, browser: Any) -> None:
+    """Rendered in Chromium at 1280 x 900: the first screen answers "what must I buy and does it
+    meet the spec"; everything below is linked from it."""
+    browser.get(built.resolve().as_uri())
+    height = browser.execute_script("return window.innerHeight")
+    summary = browser.find_element("id", "summary")
+    assert summary.rect["y"] < 200  # the page opens on the summary
+    verdicts = summary.find_elements("css selector", "ul.verdicts li")
+    assert len(verdicts) == 3  # statistical, guaranteed, the thesis's deterministic run
+    for li, word in zip(verdicts, ("statistical", "guaranteed", "deterministic"), strict=True):
+        assert word in li.text
+        assert ("meets the spec" in li.text) or ("does not meet the spec" in li.text)
+        assert li.rect["y"] + li.rect["height"] <= height  # on the first screen
+        for limit in ("horizontal_position", "v_north", "v_east"):
+            assert limit in li.text
+    assert "-" not in "".join(li.text.split("exceeds by")[0][-2:] for li in verdicts)
+    text = summary.text
+    assert "What to buy" in text and "Cost of the allocated set" in text
+    assert "Verification of the allocated set" in text and "Monte Carlo" in text
+    buy = summary.find_element("css selector", "table")
+    assert buy.rect["y"] < height  # the allocation table starts on the first screen
+    header = [th.text for th in buy.find_elements("css selector", "th")]
+    assert header[:3] == ["term group", "now", "allocated"] and "cost share [%]" in header
+    # the summary comes before the contents and the evidence, and its links resolve
+    order = browser.execute_script(
+        "return [...document.querySelectorAll('section, nav')].map(e => e.id || e.tagName)"
+    )
+    assert order[0] == "summary" and order[1] == "NAV"
+    hrefs = [
+        a.get_attribute("href").split("#", 1)[1] for a in summary.find_elements("css selector", "a")
+    ]
+    assert len(hrefs) >= 6
+    for h in hrefs:
+        assert browser.execute_script("return document.getElementById(arguments[0]) !== null", h), h
+    # every section title is numbered, every cross-reference resolved
+    assert "{ref:" not in browser.page_source

@@ -45,7 +45,7 @@ def structure_section(ctx: Context) -> Section:
         structural_linear_response,
     )
 
-    sec = Section("7. Structural modes and sensor location", "structure")
+    sec = Section("Structural modes and sensor location", "structure")
     cfg = ctx.scenario.structure()
     spec = cfg["spec"]
     if not cfg["enabled"]:
@@ -116,7 +116,7 @@ def structure_section(ctx: Context) -> Section:
         traj, stations, times, spec=spec, response=resp, coupling="additive", vertical=ctx.vertical
     )
     png = ctx.fig_dir / "station_sweep.png"
-    plot_station_sweep(sweep, png)
+    plot_station_sweep(sweep, png)  # the structure module's own figure
     sec.add(
         Figure(
             png,

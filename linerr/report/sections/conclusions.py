@@ -108,17 +108,128 @@ def _verdict(checks: Sequence[LimitCheck]) -> str:
     worst = max(checks, key=lambda c: c.worst_ratio)
     if worst.meets:
         return (
-            f"meets every limit; the tightest is {worst.output} at {worst.worst_time_s / 60:.1f} "
-            "min "
-            f"with {100 * (1 - worst.worst_ratio):.0f} % margin"
+            f"within every limit; the tightest is {worst.output} at "
+            f"{worst.worst_time_s / 60:.1f} min, within by {100 * (1 - worst.worst_ratio):.0f} %"
         )
     fails = [c for c in checks if not c.meets]
     parts = [
-        f"{c.output} (peak {c.worst_ratio:.2f} x the limit at {c.worst_time_s / 60:.1f} min, first "
-        f"exceeded at {(c.first_violation_s or 0) / 60:.1f} min)"
+        f"{c.output} exceeds by {100 * (c.worst_ratio - 1):.0f} % (peak {c.worst_ratio:.2f} x the "
+        f"limit at {c.worst_time_s / 60:.1f} min, first exceeded at "
+        f"{(c.first_violation_s or 0) / 60:.1f} min)"
         for c in fails
     ]
-    return "fails " + "; ".join(parts)
+    return "; ".join(parts)
+
+
+def _dominant(ctx: Context, items: list[str]) -> list[tuple[Any, ...]]:
+    t_end = float(ctx.budget.time[-1])
+    shares = ctx.data.get("budget_shares_percent", {}).get("shares", {})
+    rows = []
+    for o, groups in shares.items():
+        if not groups:
+            continue
+        ranked = sorted(groups.items(), key=lambda kv: -kv[1][-1])
+        top, second = ranked[0], ranked[1] if len(ranked) > 1 else (None, [0.0])
+        rows.append((o, top[0], top[1][-1], second[0] or "", second[1][-1]))
+        items.append(
+            f"<b>{html.escape(o)}</b>: dominated by <b>{html.escape(top[0])}</b> "
+            f"({top[1][-1]:.0f} % of the variance at {t_end / 60:.0f} min)"
+            + (f", then {html.escape(second[0])} ({second[1][-1]:.0f} %)" if second[0] else "")
+            + "."
+        )
+    return rows
+
+
+def spec_cases(ctx: Context) -> list[tuple[str, str, list[LimitCheck]]]:
+    """The deterministic and one-sigma cases checked against the limits: ``(label, key,
+    checks)``; one case per sensor present, so a new sensor appears without a change."""
+    from linerr.report.sections.common import deterministic_selection
+
+    b = ctx.budget
+    t = np.asarray(b.time)
+    limits = ctx.scenario.limits
+    allr = ctx.simulate("det:all", only=deterministic_selection(ctx.sensor_set))
+    cases = [
+        (
+            "all constant terms at tolerance, nonlinear",
+            "all_nonlinear",
+            check_limits(np.asarray(allr.time_s), _si_from_report(sim_to_report(allr)), limits),
+        )
+    ]
+    for case, label in (
+        ("all", "all errors at tolerance, linear"),
+        ("all_halved", "every term halved, linear"),
+    ):
+        cases.append(
+            (label, case, check_limits(t, _si_from_report(linear_to_report(b.case(case))), limits))
+        )
+    sig = linear_to_report(b.covariance.sigma())
+    cases.append(("one sigma, covariance", "sigma", check_limits(t, _si_from_report(sig), limits)))
+    sensors = sorted({n.split(".")[0] for n in b.responses.names if not n.startswith("init.")})
+    for sel in sensors:
+        h = linear_to_report(b.case(sel))
+        cases.append(
+            (f"all {sel} errors alone, linear", sel, check_limits(t, _si_from_report(h), limits))
+        )
+    return cases
+
+
+def _spec(ctx: Context, items: list[str]) -> list[tuple[Any, ...]]:
+    rows = []
+    for label, key, checks in spec_cases(ctx):
+        items.append(f"Spec, {html.escape(label)}: {html.escape(_verdict(checks))}.")
+        for c in checks:
+            rows.append(
+                (
+                    label,
+                    c.output,
+                    c.worst_ratio,
+                    c.worst_time_s / 60.0,
+                    "within" if c.meets else "exceeds",
+                )
+            )
+        ctx.data.setdefault("conclusions", {})[key] = [c.__dict__ for c in checks]
+    return rows
+
+
+def _sensor_ratio(ctx: Context, items: list[str]) -> None:
+    cov = ctx.budget.covariance
+    t_end = float(ctx.budget.time[-1])
+    sensors = sorted({n.split(".")[0] for n in cov.names if not n.startswith("init.")})
+    if len(sensors) < 2:
+        return
+    h = {s: float(cov.sigma(s)["horizontal_position"][-1]) for s in sensors}
+    ranked = sorted(h.items(), key=lambda kv: -kv[1])
+    text = ", ".join(f"{s} {v / 1852.0:.3g} nmi" for s, v in ranked)
+    items.append(
+        f"Horizontal position error (radial one sigma at {t_end / 60:.0f} min) by sensor: {text}: "
+        f"the {html.escape(ranked[0][0])} terms matter most."
+    )
+
+
+def _checks(ctx: Context, items: list[str]) -> None:
+    val = ctx.data.get("validation", {}).get("nrms_worst_combined")
+    if val and val.get("case"):
+        items.append(
+            f"The linear model reproduces the nonlinear simulator's sensor-induced errors within "
+            f"{val['percent']:.1f} % NRMS for the combined cases (worst: "
+            f"{html.escape(val['case'])}, {html.escape(val['output'])}; {{ref:tab:nrms}})."
+        )
+    mc = ctx.data.get("validation", {}).get("monte_carlo")
+    if mc:
+        items.append(
+            f"Monte Carlo ({mc['n_runs']} nonlinear runs): {mc['inside']} of {mc['tested']} sample "
+            "standard deviations at the last time lie inside the 95 % chi-square band around the "
+            "covariance's one sigma ({ref:tab:mc})."
+        )
+    flags = ctx.data.get("validation", {}).get("consistency_flags")
+    if flags:
+        names = sorted({f["group"] for f in flags})
+        items.append(
+            "The two branches disagree on "
+            + ", ".join(html.escape(n) for n in names)
+            + " ({ref:tab:random-terms}): read their budget lines with care."
+        )
 
 
 def conclusions_section(ctx: Context) -> Section:
@@ -133,154 +244,22 @@ def conclusions_section(ctx: Context) -> Section:
     -------
     Section
     """
-    sec = Section("8. Conclusions", "conclusions")
-    b = ctx.budget
-    t = np.asarray(b.time)
+    sec = Section("Conclusions", "conclusions")
     items: list[str] = []
-    shares = ctx.data.get("budget_shares_percent", {}).get("shares", {})
-    dom_rows = []
-    for o, groups in shares.items():
-        if not groups:
-            continue
-        ranked = sorted(groups.items(), key=lambda kv: -kv[1][-1])
-        top, second = ranked[0], ranked[1] if len(ranked) > 1 else (None, [0.0])
-        dom_rows.append((o, top[0], top[1][-1], second[0] or "", second[1][-1]))
-        items.append(
-            f"<b>{html.escape(o)}</b>: dominated by <b>{html.escape(top[0])}</b> "
-            f"({top[1][-1]:.0f} % of the variance at {t[-1] / 60:.0f} min)"
-            + (f", then {html.escape(second[0])} ({second[1][-1]:.0f} %)" if second[0] else "")
-            + "."
-        )
-    limits = ctx.scenario.limits
-    cases: list[tuple[str, str, list[LimitCheck]]] = []
-    from linerr.report.sections import deterministic_selection
-
-    allr = ctx.simulate("det:all", only=deterministic_selection(ctx.sensor_set))
-    cases.append(
-        (
-            "all constant terms at tolerance, nonlinear",
-            "all_nonlinear",
-            check_limits(np.asarray(allr.time_s), _si_from_report(sim_to_report(allr)), limits),
-        )
+    dom_rows = _dominant(ctx, items)
+    spec_rows = _spec(ctx, items)
+    _sensor_ratio(ctx, items)
+    _checks(ctx, items)
+    items.append(
+        "The tolerances to buy, their cost and their verification are in {ref:sec:summary}."
     )
-    for case, label in (
-        ("all", "all errors at tolerance, linear"),
-        ("all_halved", "every term halved, linear"),
-    ):
-        h = linear_to_report(b.case(case))
-        cases.append((label, case, check_limits(t, _si_from_report(h), limits)))
-    sig = linear_to_report(b.covariance.sigma())
-    cases.append(("one sigma, covariance", "sigma", check_limits(t, _si_from_report(sig), limits)))
-    for sel in ("gyro", "accel"):
-        if any(n.startswith(sel + ".") for n in b.responses.names):
-            h = linear_to_report(b.case(sel))
-            cases.append(
-                (
-                    f"all {sel} errors alone, linear",
-                    sel,
-                    check_limits(t, _si_from_report(h), limits),
-                )
-            )
-    spec_rows = []
-    for label, key, checks in cases:
-        items.append(f"Spec, {html.escape(label)}: {html.escape(_verdict(checks))}.")
-        for c in checks:
-            spec_rows.append(
-                (
-                    label,
-                    c.output,
-                    c.worst_ratio,
-                    c.worst_time_s / 60.0,
-                    "meets" if c.meets else "fails",
-                )
-            )
-        ctx.data.setdefault("conclusions", {})[key] = [c.__dict__ for c in checks]
-    # gyro versus accelerometer
-    cov = b.covariance
-    if any(n.startswith("gyro.") for n in cov.names) and any(
-        n.startswith("accel.") for n in cov.names
-    ):
-        hg = float(cov.sigma("gyro")["horizontal_position"][-1])
-        ha = float(cov.sigma("accel")["horizontal_position"][-1])
-        if ha > 0:
-            items.append(
-                f"Gyro errors produce {hg / ha:.1f} times the horizontal position error (radial "
-                "one "
-                f"sigma at {t[-1] / 60:.0f} min) of the accelerometer errors"
-                + (": the gyros matter more." if hg > ha else ": the accelerometers matter more.")
-            )
-    s84 = ctx.data.get("schuler")
-    if s84:
-        items.append(
-            f"Over one Schuler period (84 min) all gyro errors give a peak north velocity error of "
-            f"{s84['gyro_v_north_peak_ft_s']:.2f} ft/s at {s84['gyro_v_north_peak_time_min']:.0f} "
-            "min "
-            f"and {s84['gyro_horizontal_final_nmi']:.2f} nmi horizontal error at 84 min; all "
-            "accelerometer errors stay within "
-            f"{max(s84['accel_v_north_max_ft_s'], s84['accel_v_east_max_ft_s']):.2f} ft/s "
-            f"and {s84['accel_horizontal_final_nmi']:.2f} nmi."
-        )
-    alloc = ctx.cache.get("allocation_result")
-    if alloc is not None and alloc.feasible:
-        halved = alloc.comparisons.get("all_halved")
-        nominal = alloc.comparisons.get("nominal")
-        txt = f"Tolerance allocation: the cheapest set meeting the spec costs {alloc.cost:.3g}"
-        if nominal is not None:
-            verdict = "meets" if nominal.meets else "fails"
-            txt += f" against {nominal.cost:.3g} for the nominal set ({verdict} the spec)"
-        if halved is not None:
-            txt += (
-                f" and {halved.cost:.3g} for 'all halved' ({'meets' if halved.meets else 'fails'}"
-                + (
-                    " once the random walks are allowed at one sigma, as the allocation does"
-                    if not halved.meets
-                    else ""
-                )
-                + ")"
-            )
-        tight = sorted(alloc.ratios.items(), key=lambda kv: kv[1])[:3]
-        txt += "; the terms to tighten most are " + ", ".join(
-            f"{html.escape(g)} (x{r:.2f})" for g, r in tight
-        )
-        if alloc.binding:
-            bd = alloc.binding[0]
-            txt += (
-                f"; the limit that binds hardest is {html.escape(bd.output)} "
-                f"at {bd.time / 60:.1f} min"
-            )
-        checked = ctx.cache.get("allocation")
-        ver = None if checked is None else checked.verification
-        if checked is not None and ver is not None and ver.nonlinear_margin is not None:
-            m = ver.nonlinear_margin
-            word = "confirms" if checked.confirmed else "does NOT confirm"
-            txt += (
-                f"; the nonlinear simulator {word} it (margin {m:+.3f} against the scenario's "
-                f"limits, {html.escape(checked.nonlinear_check)})"
-            )
-        items.append(txt + ".")
-    val = ctx.data.get("validation", {}).get("nrms_worst_combined")
-    if val and val.get("case"):
-        items.append(
-            f"The linear model reproduces the nonlinear simulator's sensor-induced errors within "
-            f"{val['percent']:.1f} % NRMS for the combined cases (worst: "
-            f"{html.escape(val['case'])}, "
-            f"{html.escape(val['output'])})."
-        )
-    mc = ctx.data.get("validation", {}).get("monte_carlo")
-    if mc:
-        items.append(
-            f"Monte Carlo ({mc['n_runs']} nonlinear runs): {mc['inside']} of 10 sample standard "
-            "deviations at the last time fall inside the 95 % band around the covariance's one "
-            "sigma: the covariance "
-            + ("describes the statistics." if mc["inside"] >= 8 else "should be checked.")
-        )
     sec.add("<ul>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>")
+    t_end = float(ctx.budget.time[-1])
     if dom_rows:
         sec.add(
             num_table(
                 "dominant_terms",
-                f"Table 21. Dominant term groups at {t[-1] / 60:.0f} min (share of the variance, "
-                "%)",
+                f"Dominant term groups at {t_end / 60:.0f} min (share of the variance, %)",
                 ("output", "largest", "share [%]", "second", "share [%]"),
                 dom_rows,
             )
@@ -289,7 +268,8 @@ def conclusions_section(ctx: Context) -> Section:
         sec.add(
             num_table(
                 "spec_compliance",
-                "Table 22. Spec compliance: worst |error| / limit over the flight (<= 1 meets)",
+                "Spec compliance of fixed cases: worst |error| / limit over the flight "
+                "(<= 1: within)",
                 ("case", "output", "worst ratio", "at [min]", "verdict"),
                 spec_rows,
             )

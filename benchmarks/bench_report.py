@@ -1,0 +1,145 @@
+"""Benchmarks of ``linerr report`` on the bundled thesis scenario: time and size.
+
+``report_cli_process`` runs the whole command as a process (imports, trajectory, budget, every
+section, the 200-run Monte Carlo on 2 workers, the allocation with its Monte Carlo check,
+figures, HTML, the what-if page, the netCDF histories), beside the harness's in-process
+baseline; its CPU time includes the Monte Carlo workers (the harness counts the children it
+waited for). After each run it records the sizes the issue bounds (index.html <= 2 MB, the
+folder <= 10 MB) and prints them. ``whatif_recompute_in_browser`` opens what-if.html in headless
+Chromium (Debian's chromium and chromium-driver, through selenium), moves a slider ten times
+and records the page's own timing of each recompute (superposition and margins, then plotly's
+redraw), target < 50 ms; skipped where no browser is installed.
+
+Run ``python benchmarks/run.py report --repeat 1`` (the harness), or this file for the figures
+alone.
+"""
+
+from __future__ import annotations
+
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+MB = 1e6
+SIZES: dict[str, float] = {}
+BROWSER: dict[str, float] = {}
+CHROMIUM = Path("/usr/bin/chromium")
+DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+
+
+def _folder_size(folder: Path) -> int:
+    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+
+
+def _run_report(out: Path) -> None:
+    subprocess.run(
+        [sys.executable, "-m", "linerr.cli", "--quiet", "report", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+
+
+def report_cli_process() -> None:
+    """`linerr report` (bundled thesis scenario, defaults) as a process; records the sizes."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "report"
+        _run_report(out)
+        SIZES.update(
+            index_html_mb=(out / "index.html").stat().st_size / MB,
+            whatif_html_mb=(out / "what-if.html").stat().st_size / MB,
+            histories_mb=(out / "data" / "histories.nc.gz").stat().st_size / MB,
+            figures_mb=_folder_size(out / "figures") / MB,
+            folder_mb=_folder_size(out) / MB,
+        )
+        _keep_whatif(out / "what-if.html")  # the browser benchmark opens this page
+    print("  sizes: " + ", ".join(f"{k} {v:.2f}" for k, v in SIZES.items()))
+
+
+report_cli_process.repeat = 1  # type: ignore[attr-defined]
+report_cli_process.warmup = 0  # type: ignore[attr-defined]
+
+
+@cache
+def _whatif_dir() -> Path:
+    return Path(tempfile.mkdtemp(prefix="linerr-bench-whatif-"))
+
+
+def _keep_whatif(page: Path) -> None:
+    shutil.copy(page, _whatif_dir() / "what-if.html")
+
+
+def _page() -> Path:
+    kept = _whatif_dir() / "what-if.html"
+    if not kept.exists():  # the report benchmark did not run first: build the page alone
+        from linerr.allocate import scenario_options
+        from linerr.report.whatif import render_whatif, whatif_payload
+        from linerr.scenario import load_scenario
+
+        sc = load_scenario("thesis")
+        b = sc.budget()
+        payload = whatif_payload(
+            b, sc.sensors(), sc.limits, options=scenario_options(sc), name=sc.name
+        )
+        kept.write_text(render_whatif(payload), encoding="utf-8")
+    return kept
+
+
+def _driver() -> Any:
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = str(CHROMIUM)
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000"):
+        opts.add_argument(flag)
+    return webdriver.Chrome(service=Service(DRIVER), options=opts)
+
+
+def whatif_recompute_in_browser() -> None:
+    """what-if.html in headless Chromium: ten slider moves, the page's own recompute timing."""
+    driver = _driver()
+    try:
+        driver.get(_page().resolve().as_uri())
+        total, compute, draw = [], [], []
+        for k in range(10):
+            driver.execute_script(
+                "const el = document.getElementById('g-accel.bias'); el.value = String(arguments[0]);"
+                "el.dispatchEvent(new Event('input', {bubbles: true}));",
+                -0.05 * (k + 1),
+            )
+            el = driver.find_element("id", "ms")
+            total.append(float(el.get_attribute("data-value")))
+            compute.append(float(el.get_attribute("data-compute")))
+            draw.append(float(el.get_attribute("data-draw")))
+    finally:
+        driver.quit()
+    BROWSER.update(
+        recompute_ms=statistics.median(total),
+        superposition_and_margins_ms=statistics.median(compute),
+        plotly_redraw_ms=statistics.median(draw),
+    )
+    print("  browser: " + ", ".join(f"{k} {v:.1f}" for k, v in BROWSER.items()))
+
+
+whatif_recompute_in_browser.repeat = 1  # type: ignore[attr-defined]
+whatif_recompute_in_browser.warmup = 0  # type: ignore[attr-defined]
+
+BENCHMARKS = {"report_cli_process": report_cli_process}
+SKIPPED: dict[str, str] = {}
+if CHROMIUM.exists() and Path(DRIVER).exists():
+    BENCHMARKS["whatif_recompute_in_browser"] = whatif_recompute_in_browser
+else:
+    SKIPPED["whatif_recompute_in_browser"] = "needs Debian's chromium and chromium-driver"
+
+if __name__ == "__main__":
+    import time
+
+    for name, fn in BENCHMARKS.items():
+        t0 = time.perf_counter()
+        fn()
+        print(f"{name}: {time.perf_counter() - t0:.1f} s")

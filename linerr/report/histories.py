@@ -1,0 +1,156 @@
+"""Every plotted history of a report, and the linear budget's totals, in one compressed,
+self-describing file: ``data/histories.nc.gz``.
+
+A netCDF-3 file (xarray's scipy writer: no extra dependency) compressed with gzip; xarray reads
+it as it is (``xarray.open_dataset("histories.nc.gz")``, scipy engine). Each distinct plotted
+series is stored once (the ideal-sensor run drawn in twenty figures is one variable) as float32
+(7 significant digits, far finer than any figure), on its own time dimension; the attributes name
+the series, its figure(s), its output and unit. The budget's one-sigma histories per output and
+per term group and the CEP are stored in float64.
+"""
+
+from __future__ import annotations
+
+import gzip
+import hashlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from linerr.report.context import Context, report_unit
+
+__all__ = ["histories_dataset", "write_histories"]
+
+
+def _budget_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
+    from linerr.errormodel.layout import LINEAR_OUTPUTS
+    from linerr.outputs import OUTPUT_SI_UNITS
+
+    b = ctx.budget
+    cov = b.covariance
+    groups: dict[str, list[int]] = {}
+    for s, name in enumerate(cov.names):
+        groups.setdefault(".".join(name.split(".")[:2]), []).append(s)
+    var = np.zeros((len(b.time), len(LINEAR_OUTPUTS), len(groups)))
+    for k in range(len(b.time)):
+        v = cov.variance_at(k)
+        for j, idx in enumerate(groups.values()):
+            var[k, :, j] = v[:, idx].sum(axis=1)
+    units = [OUTPUT_SI_UNITS[o] for o in LINEAR_OUTPUTS]
+    coords = {
+        "budget_time": (
+            "budget_time",
+            np.asarray(b.time, dtype=float),
+            {"units": "s", "long_name": "elapsed time"},
+        ),
+        "output": ("output", list(LINEAR_OUTPUTS), {"long_name": "navigation error output"}),
+        "output_unit": ("output", units, {"long_name": "SI unit of each output"}),
+        "group": ("group", list(groups), {"long_name": "sensor term group (dotted prefix)"}),
+    }
+    data = {
+        "group_variance": (
+            ("budget_time", "output", "group"),
+            var,
+            {
+                "long_name": "variance contribution of each term group (tolerance as one sigma)",
+                "units": "output_unit squared",
+            },
+        ),
+        "sigma": (
+            ("budget_time", "output"),
+            np.sqrt(np.maximum(var.sum(axis=2), 0.0)),
+            {"long_name": "one-sigma error, all sources", "units": "output_unit"},
+        ),
+        "cep": (
+            ("budget_time",),
+            np.asarray(cov.cep(), dtype=float),
+            {"long_name": "circular error probable (exact)", "units": "m"},
+        ),
+    }
+    return coords, data
+
+
+def _series_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
+    coords: dict[str, Any] = {}
+    data: dict[str, Any] = {}
+    seen: dict[str, str] = {}
+    n = 0
+    for fig, series in ctx.histories.items():
+        for s in series:
+            t = np.asarray(s.time_s, dtype=float)
+            for out, v in s.values.items():
+                arr = np.asarray(v, dtype=np.float32)
+                key = hashlib.sha1(t.tobytes() + arr.tobytes()).hexdigest()
+                if key in seen:
+                    name = seen[key]
+                    data[name][2]["figures"] += f" {fig}"
+                    continue
+                tdim = f"time_{len(t)}"
+                if tdim not in coords:
+                    coords[tdim] = (tdim, t, {"units": "s", "long_name": "elapsed time"})
+                n += 1
+                name = f"series_{n:03d}"
+                seen[key] = name
+                data[name] = (
+                    (tdim,),
+                    arr,
+                    {
+                        "long_name": s.label + (" (+- band half-width)" if s.band else ""),
+                        "output": out,
+                        "units": report_unit(out) if out != "cep" else "nmi",
+                        "figures": fig,
+                    },
+                )
+    return coords, data
+
+
+def histories_dataset(ctx: Context) -> Any:
+    """The report's histories as one :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    ctx : Context
+        After the sections have kept their series (:meth:`Context.keep`).
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    import xarray as xr
+
+    c1, d1 = _series_variables(ctx)
+    c2, d2 = _budget_variables(ctx)
+    # time dimensions may coincide in length with the budget's: they stay separate dimensions
+    return xr.Dataset(
+        {**d1, **d2},
+        coords={**c1, **c2},
+        attrs={
+            "title": f"linerr report histories: {ctx.scenario.name}",
+            "Conventions": "CF-1.8",
+            "error_definition": "navigation output minus truth",
+            "series_units": "report units (deg, ft/s, nmi, ft); lat / lon as ground distance",
+            "scenario_sha256": ctx.scenario.sha256,
+        },
+    )
+
+
+def write_histories(ctx: Context, path: Path) -> Path:
+    """Write :func:`histories_dataset` as gzipped netCDF-3 through :mod:`linerr.fileio`.
+
+    Parameters
+    ----------
+    ctx : Context
+    path : Path
+        Ends in ``.nc.gz``.
+
+    Returns
+    -------
+    Path
+    """
+    from linerr.fileio import atomic_open
+
+    payload = bytes(histories_dataset(ctx).to_netcdf(engine="scipy"))
+    with atomic_open(path, "wb") as handle:
+        handle.write(gzip.compress(payload, compresslevel=6, mtime=0))
+    return Path(path)

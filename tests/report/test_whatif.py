@@ -1,0 +1,193 @@
+"""The what-if page (linerr/report/whatif.py + whatif.js): its payload, and the page itself in
+headless Chromium (Debian's chromium + chromium-driver through selenium): a slider moved, the
+recomputed CEP rate read from the page and compared with Python's budget at the same scales."""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from linerr.report.whatif import MAX_POINTS, render_whatif, whatif_payload
+
+CHROMIUM = Path("/usr/bin/chromium")
+DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+
+
+def _scaled_set(sensor_set: Any, scales: dict[str, float]) -> Any:
+    """The sensor set with each source's tolerance times its scale (an independent budget)."""
+    from linerr.sensors.spec import SensorSet
+
+    sources = tuple(
+        replace(s, tolerance=s.tolerance * scales.get(s.name, 1.0)) for s in sensor_set.sources
+    )
+    return SensorSet(
+        sensor_set.name,
+        sources,
+        sensor_set.description,
+        sensor_set.gyro_model,
+        sensor_set.accel_model,
+    )
+
+
+@pytest.fixture(scope="module")
+def payload(thesis_budget: Any, thesis_scenario: Any) -> dict[str, Any]:
+    from linerr.allocate import scenario_options
+
+    return whatif_payload(
+        thesis_budget,
+        thesis_scenario.sensors(),
+        thesis_scenario.limits,
+        options=scenario_options(thesis_scenario),
+        allocated={"gyro.bias": 0.5},
+        name="thesis",
+    )
+
+
+def test_payload_is_generic_over_the_sensor_set(
+    payload: dict[str, Any], thesis_budget: Any
+) -> None:
+    # every source with a tolerance is on the page, grouped by its dotted prefix
+    names = set(payload["det"]["names"]) | set(payload["noise"]["names"])
+    r = thesis_budget.responses
+    expected = {
+        n
+        for n in thesis_budget.covariance.names
+        if float(r.sources.tolerance[r.sources.index(n)]) > 0
+    }
+    assert names == expected
+    groups = {g["name"] for g in payload["groups"]}
+    assert groups == {n.rsplit(".", 1)[0] for n in expected}
+    assert len(payload["t"]) <= MAX_POINTS + 1
+    assert payload["t"][-1] == pytest.approx(float(r.time[-1]))
+
+
+def test_end_values_are_the_budgets_own(payload: dict[str, Any], thesis_budget: Any) -> None:
+    """The float64 end values reproduce Python's CEP rate at the nominal set to rounding."""
+    from linerr.propagate.cep import cep_from_covariance
+
+    out = payload["outputs"]
+    iN, iE = out.index("north"), out.index("east")
+    Y = np.array(payload["det"]["Yend"])
+    V = np.array(payload["noise"]["Vend"])
+    pnn = (Y[:, iN] ** 2).sum() + V[:, iN].sum()
+    pee = (Y[:, iE] ** 2).sum() + V[:, iE].sum()
+    pne = (Y[:, iN] * Y[:, iE]).sum() + sum(payload["noise"]["Cend"])
+    c = float(cep_from_covariance(np.array([[pnn, pne], [pne, pee]])))
+    rate = c / (payload["t_end"] / 3600.0)
+    expected = float(thesis_budget.covariance.cep_rate()[-1]) * 3600.0 / 1852.0
+    assert rate == pytest.approx(expected, rel=1e-12)  # float64 throughout: rounding only
+
+
+@pytest.fixture(scope="module")
+def browser() -> Any:
+    if not CHROMIUM.exists() or not Path(DRIVER).exists():
+        pytest.skip("needs Debian's chromium and chromium-driver")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = str(CHROMIUM)
+    for flag in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--window-size=1400,1000",
+    ):
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
+    yield driver
+    driver.quit()
+
+
+def _page(payload: dict[str, Any], folder: Path) -> str:
+    path = folder / "what-if.html"
+    path.write_text(render_whatif(payload), encoding="utf-8")
+    return path.resolve().as_uri()
+
+
+def _set_slider(driver: Any, element_id: str, value: float) -> None:
+    driver.execute_script(
+        "const el = document.getElementById(arguments[0]); el.value = String(arguments[1]);"
+        "el.dispatchEvent(new Event('input', {bubbles: true}));",
+        element_id,
+        value,
+    )
+
+
+def test_page_recomputes_the_cep_rate_exactly(
+    browser: Any,
+    payload: dict[str, Any],
+    tmp_path: Path,
+    thesis_trajectory: Any,
+    thesis_scenario: Any,
+    thesis_vertical: Any,
+) -> None:
+    from linerr.propagate import error_budget
+
+    browser.get(_page(payload, tmp_path))
+    assert browser.execute_script("return typeof Plotly") == "object"  # inlined, offline
+    nominal = float(browser.find_element("id", "cep-rate").get_attribute("data-value"))
+    expected0 = float(payload_rate_nominal(payload))
+    assert nominal == pytest.approx(expected0, rel=1e-12)
+    # move the accelerometer-bias group and one gyro-bias axis, as a user would
+    _set_slider(browser, "g-accel.bias", -0.3)
+    _set_slider(browser, "a-gyro.bias.z", 0.25)
+    scales = browser.execute_script("return Object.assign({}, window.linerrWhatIf.scales())")
+    shown = float(browser.find_element("id", "cep-rate").get_attribute("data-value"))
+    scaled = _scaled_set(thesis_scenario.sensors(), scales)
+    b = error_budget(thesis_trajectory, scaled, vertical=thesis_vertical)
+    expected = float(b.covariance.cep_rate()[-1]) * 3600.0 / 1852.0
+    # the page computes in float64 from the float64 end values: 1e-6 is generous (observed ~1e-15)
+    assert shown == pytest.approx(expected, rel=1e-6)
+    assert shown != pytest.approx(nominal, rel=1e-3)  # the sliders did change the answer
+    vn = float(browser.find_element("id", "sigma-v_north").get_attribute("data-value"))
+    assert vn == pytest.approx(float(b.covariance.sigma()["v_north"][-1]) / 0.3048, rel=1e-6)
+    ms = float(browser.find_element("id", "ms").get_attribute("data-value"))
+    assert np.isfinite(ms) and ms > 0.0  # timed by benchmarks/bench_report.py, not here
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert errors == []
+
+
+def test_allocated_button_loads_the_allocated_ratios(
+    browser: Any, payload: dict[str, Any], tmp_path: Path
+) -> None:
+    browser.get(_page(payload, tmp_path))
+    browser.find_element("id", "allocated").click()
+    scales = browser.execute_script("return Object.assign({}, window.linerrWhatIf.scales())")
+    assert scales["gyro.bias.x"] == pytest.approx(0.5, rel=1e-12)
+    assert scales["accel.bias.x"] == 1.0
+    browser.find_element("id", "nominal").click()
+    scales = browser.execute_script("return Object.assign({}, window.linerrWhatIf.scales())")
+    assert set(scales.values()) == {1.0}
+    rows = browser.find_elements("css selector", "#margins tr")
+    assert len(rows) == len(payload["limits"])
+    assert all(("within" in r.text) or ("exceeds" in r.text) for r in rows)
+
+
+def payload_rate_nominal(payload: dict[str, Any]) -> float:
+    """CEP rate at the nominal set from the payload's float64 end values (numpy)."""
+    from linerr.propagate.cep import cep_from_covariance
+
+    out = payload["outputs"]
+    iN, iE = out.index("north"), out.index("east")
+    Y = np.array(payload["det"]["Yend"])
+    V = np.array(payload["noise"]["Vend"])
+    P = np.array(
+        [
+            [
+                (Y[:, iN] ** 2).sum() + V[:, iN].sum(),
+                (Y[:, iN] * Y[:, iE]).sum() + sum(payload["noise"]["Cend"]),
+            ],
+            [
+                (Y[:, iN] * Y[:, iE]).sum() + sum(payload["noise"]["Cend"]),
+                (Y[:, iE] ** 2).sum() + V[:, iE].sum(),
+            ],
+        ]
+    )
+    return float(cep_from_covariance(P)) / (payload["t_end"] / 3600.0)
