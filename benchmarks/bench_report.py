@@ -108,7 +108,8 @@ def whatif_recompute_in_browser() -> None:
         total, compute, draw = [], [], []
         for k in range(10):
             driver.execute_script(
-                "const el = document.getElementById('g-accel.bias'); el.value = String(arguments[0]);"
+                "const el = document.getElementById('g-accel.bias');"
+                "el.value = String(arguments[0]);"
                 "el.dispatchEvent(new Event('input', {bubbles: true}));",
                 -0.05 * (k + 1),
             )

@@ -26,6 +26,7 @@ __all__ = [
     "allocate_scenario",
     "build_problem",
     "monte_carlo_runs_needed",
+    "monte_carlo_statistics",
     "monte_carlo_verifier",
     "nonlinear_verifier",
     "response_table_from_budget",
@@ -228,6 +229,67 @@ def nonlinear_verifier(
     return run
 
 
+def monte_carlo_statistics(
+    mc: Any, trajectory: Any, *, position_probability: float, velocity_probability: float
+) -> dict[str, Array]:
+    """The statistics the statistical limits bound, from a Monte Carlo's histories: ``z(p) x``
+    the sample sigma of each velocity axis, and the radius holding probability ``p`` of the
+    Gaussian with the sample 2x2 horizontal covariance (``cep`` for 0.5); SI. What
+    :func:`monte_carlo_verifier`'s callable returns, for a batch already run.
+
+    Parameters
+    ----------
+    mc : linerr.nav.MonteCarloResult
+    trajectory : linerr.profile.Trajectory
+        The batch's trajectory (latitude and altitude for the ground distances).
+    position_probability, velocity_probability : float
+
+    Returns
+    -------
+    dict
+        ``{"time", "statistic", "v_north", "v_east", "horizontal_position", "cep"}``.
+    """
+    from linerr.allocate.probability import axis_factor, radial_factor
+    from linerr.propagate.cep import cep
+
+    def radius(pnn: Array, pee: Array, pne: Array, p: float) -> Array:
+        mid = 0.5 * (pnn + pee)
+        rad = np.sqrt(0.25 * (pnn - pee) ** 2 + pne**2)
+        if p == 0.5:
+            return np.asarray(cep(mid + rad, np.maximum(mid - rad, 0.0)))
+        from linerr.allocate.probability import radial_probability
+
+        hi = radial_factor(p) * np.sqrt(np.maximum(pnn + pee, 1e-300))
+        lo = np.zeros_like(hi)
+        for _ in range(45):
+            m = 0.5 * (lo + hi)
+            below = radial_probability(m, pnn, pee, pne) < p
+            lo, hi = np.where(below, m, lo), np.where(below, hi, m)
+        return hi
+
+    n_runs = int(np.asarray(mc.histories["lat"]).shape[0])
+    t = np.asarray(mc.time_s)
+    lat = np.interp(t, trajectory.time, trajectory.lat)
+    alt = np.interp(t, trajectory.time, trajectory.alt)
+    r_n, r_e = trajectory.earth.radii(lat)
+    north = np.asarray(mc.histories["lat"]) * (r_n + alt)
+    east = np.asarray(mc.histories["lon"]) * (r_e + alt) * np.cos(lat)
+    north = north - north.mean(axis=0)
+    east = east - east.mean(axis=0)
+    d = n_runs - 1
+    pnn, pee = (north**2).sum(axis=0) / d, (east**2).sum(axis=0) / d
+    pne = (north * east).sum(axis=0) / d
+    z = axis_factor(velocity_probability)
+    return {
+        "time": t,
+        "statistic": np.ones(1),
+        "v_north": z * np.asarray(mc.std["v_north"]),
+        "v_east": z * np.asarray(mc.std["v_east"]),
+        "horizontal_position": radius(pnn, pee, pne, position_probability),
+        "cep": radius(pnn, pee, pne, 0.5),
+    }
+
+
 def monte_carlo_verifier(
     trajectory: Any,
     sensor_set: Any,
@@ -271,24 +333,7 @@ def monte_carlo_verifier(
         ``tolerances -> {"time", "statistic", "v_north", "v_east", "horizontal_position",
         "cep"}``, SI.
     """
-    from linerr.allocate.probability import axis_factor, radial_factor
     from linerr.nav import monte_carlo
-    from linerr.propagate.cep import cep
-
-    def radius(pnn: Array, pee: Array, pne: Array, p: float) -> Array:
-        mid = 0.5 * (pnn + pee)
-        rad = np.sqrt(0.25 * (pnn - pee) ** 2 + pne**2)
-        if p == 0.5:
-            return np.asarray(cep(mid + rad, np.maximum(mid - rad, 0.0)))
-        from linerr.allocate.probability import radial_probability
-
-        hi = radial_factor(p) * np.sqrt(np.maximum(pnn + pee, 1e-300))
-        lo = np.zeros_like(hi)
-        for _ in range(45):
-            m = 0.5 * (lo + hi)
-            below = radial_probability(m, pnn, pee, pne) < p
-            lo, hi = np.where(below, m, lo), np.where(below, hi, m)
-        return hi
 
     def run(tolerances: Mapping[str, float]) -> dict[str, Array]:
         scale = {}
@@ -305,26 +350,12 @@ def monte_carlo_verifier(
             progress=progress,
             **simulate_options,
         )
-        t = np.asarray(mc.time_s)
-        lat = np.interp(t, trajectory.time, trajectory.lat)
-        alt = np.interp(t, trajectory.time, trajectory.alt)
-        r_n, r_e = trajectory.earth.radii(lat)
-        north = np.asarray(mc.histories["lat"]) * (r_n + alt)
-        east = np.asarray(mc.histories["lon"]) * (r_e + alt) * np.cos(lat)
-        north = north - north.mean(axis=0)
-        east = east - east.mean(axis=0)
-        d = n_runs - 1
-        pnn, pee = (north**2).sum(axis=0) / d, (east**2).sum(axis=0) / d
-        pne = (north * east).sum(axis=0) / d
-        z = axis_factor(velocity_probability)
-        return {
-            "time": t,
-            "statistic": np.ones(1),
-            "v_north": z * np.asarray(mc.std["v_north"]),
-            "v_east": z * np.asarray(mc.std["v_east"]),
-            "horizontal_position": radius(pnn, pee, pne, position_probability),
-            "cep": radius(pnn, pee, pne, 0.5),
-        }
+        return monte_carlo_statistics(
+            mc,
+            trajectory,
+            position_probability=position_probability,
+            velocity_probability=velocity_probability,
+        )
 
     return run
 

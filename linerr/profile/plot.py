@@ -151,7 +151,8 @@ def plot_profile(
 
     Panels: altitude, speed and Mach, flight-path angle, roll, pitch, heading, load factor, body
     rates ``omega_ib^b`` and the ground track (north/east distance from the start, nmi), with the
-    segment timeline as its own strip (roll unwrapped, so a snap roll reads as a full turn). Segment boundaries are marked. The library does not use pyplot
+    segment timeline as its own strip (roll unwrapped, so a snap roll reads as a full turn).
+    Segment boundaries are marked. The library does not use pyplot
     (and so never selects a backend): without ``fig`` the figure is a standalone
     :class:`matplotlib.figure.Figure`, which saves anywhere and displays in a notebook.
 
@@ -161,7 +162,8 @@ def plot_profile(
     path : str or Path, optional
         Also save the figure to this image file (PNG, SVG or PDF by extension; 110 dpi).
     fig : matplotlib.figure.Figure, optional
-        An empty figure to draw the panels (4 x 2, the ground track, the timeline strip) into (e.g. ``plt.figure(figsize=(13,
+        An empty figure to draw the panels (4 x 2, the ground track, the timeline strip)
+        into (e.g. ``plt.figure(figsize=(13,
         15))``); default a new 13 x 15 in figure.
     rate : float
         Plot sampling rate, Hz (snap rolls are always sampled at >= 50 Hz).

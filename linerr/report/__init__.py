@@ -8,8 +8,9 @@ Public API
     write_report(scenario, out_dir, *, progress=None, schuler=True, mc_runs=200, workers=2,
                  svg=False, force=False, second=None) -> Path
         Build the report of a Scenario into out_dir (created or replaced only when complete)
-        and return the path of index.html. The folder holds index.html (self-contained, the
-        decision summary on its first screen), what-if.html (self-contained, offline: the budget
+        and return the path of index.html. The folder holds index.html (the decision summary on
+        its first screen; it shows the figures from figures/ beside it), what-if.html
+        (self-contained, offline: the budget
         recomputed in the browser for any tolerance set), figures/*.png (150 dpi; *.svg with
         ``svg``), data/*.csv (one per table), data/histories.nc.gz (every plotted history and
         the full linear budget, gzipped netCDF, self-describing; ``xarray.open_dataset`` reads
@@ -260,8 +261,13 @@ def _report_json(ctx: Context, tables: list[Table], versions: dict[str, str]) ->
 
 def _write_outputs(ctx: Context, sections: list[Section]) -> None:
     from linerr.report.histories import write_histories
+    from linerr.report.render import render_figures
     from linerr.report.whatif import write_whatif
 
+    t2 = _time.perf_counter()
+    ctx.say(f"report: drawing {len(ctx.figure_jobs)} figures on {ctx.workers} processes")
+    render_figures(ctx.figure_jobs, ctx.fig_dir, svg=ctx.svg, workers=ctx.workers)
+    ctx.timings.append(("figures", _time.perf_counter() - t2))
     t2 = _time.perf_counter()
     versions = _versions()
     sections.append(_provenance_section(ctx, versions))
@@ -288,6 +294,7 @@ def write_report(
     svg: bool = False,
     force: bool = False,
     second: Any = None,
+    analytic: bool = False,
 ) -> Path:
     """Write the analysis report of a scenario.
 
@@ -319,6 +326,9 @@ def write_report(
         A second scenario whose answer is shown beside this one's (same limits), for example
         the aligned variant of a scenario that starts at truth
         (:mod:`linerr.report.sections.alignment`).
+    analytic : bool
+        Include the validation suite's closed-form (analytic) cases: they check the library
+        itself, whatever the scenario, and cost several seconds (``linerr validate`` runs them).
 
     Returns
     -------
@@ -328,6 +338,7 @@ def write_report(
     with output_folder(out_dir, kind="report", force=force) as tmp:
         ctx = Context(scenario, tmp, progress, schuler, int(mc_runs), int(workers), svg)
         ctx.second = second
+        ctx.analytic = bool(analytic)
         ctx.fig_dir.mkdir()
         ctx.data_dir.mkdir()
         _prepare(ctx)

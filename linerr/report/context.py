@@ -190,6 +190,11 @@ class Context:
         Also write every figure as SVG.
     histories : dict
         Figure name -> its plotted series, written to ``data/histories.nc.gz``.
+    analytic : bool
+        Run the validation suite's closed-form cases (scenario-independent checks of the
+        library; ``linerr validate`` runs them).
+    figure_jobs : list of FigureJob
+        Figures recorded by :meth:`render`, drawn when the sections are done.
     second : Any
         An optional second scenario shown beside this one (the alignment hook,
         :mod:`linerr.report.sections.alignment`).
@@ -212,6 +217,8 @@ class Context:
     vertical: Any = None
     histories: dict[str, Any] = field(default_factory=dict)
     second: Any = None
+    figure_jobs: list[Any] = field(default_factory=list)
+    analytic: bool = False
 
     @property
     def fig_dir(self) -> Path:
@@ -247,6 +254,38 @@ class Context:
         from linerr.report.figures import PNG_COLORS, save_figure
 
         return save_figure(fig, self.fig_dir, name, svg=self.svg, colors=colors or PNG_COLORS)
+
+    def render(
+        self,
+        plot: Callable[..., Any],
+        name: str,
+        *args: Any,
+        colors: int | None = None,
+        **kwargs: Any,
+    ) -> Path:
+        """Record a figure to draw at the end, in parallel (:mod:`linerr.report.render`):
+        ``plot(*args, **kwargs)`` saved as ``figures/NAME.png``; returns that path.
+
+        Parameters
+        ----------
+        plot : callable
+            A module-level plot function returning a :class:`matplotlib.figure.Figure`.
+        name : str
+            File stem.
+        *args, **kwargs
+            Its arguments (picklable).
+        colors : int, optional
+            PNG palette size.
+
+        Returns
+        -------
+        Path
+            The PNG it will be.
+        """
+        from linerr.report.render import FigureJob
+
+        self.figure_jobs.append(FigureJob.of(plot, name, *args, colors=colors, **kwargs))
+        return self.fig_dir / f"{name}.png"
 
     def keep(self, name: str, series: Sequence[Any]) -> None:
         """Keep a figure's plotted histories (its :class:`~linerr.report.figures.Series`) for

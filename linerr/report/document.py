@@ -1,5 +1,6 @@
-"""A small document model for reports: sections of paragraphs, tables and figures, rendered to a
-self-contained HTML page (figures embedded as base64 PNG, no network needed) and to CSV/JSON data.
+"""A small document model for reports: sections of paragraphs, tables and figures, rendered to an
+HTML page that shows the figures from its folder (``figures/NAME.png``, loaded lazily: the page
+stays small and opens on its first screen at once; no network needed) and to CSV/JSON data.
 
 Separating the content (what a section says, computed from the numbers) from the rendering (HTML,
 with a jinja2 template) keeps the report builders free of markup.
@@ -7,7 +8,6 @@ with a jinja2 template) keeps the report builders free of markup.
 
 from __future__ import annotations
 
-import base64
 import csv
 import io
 import re
@@ -111,13 +111,15 @@ font-size: 0.85em; } ul.verdicts { padding-left: 1.2em; margin: 0.3em 0; }
 {% elif b.columns is defined %}<div class="tablewrap"><table id="{{ b.label or b.name }}">
 <caption>{{ b.caption | safe }} <small>(data: {{ b.name }}.csv)</small></caption>
 <tr>{% for c in b.columns %}<th>{{ c }}</th>{% endfor %}</tr>
-{% for r in b.rows %}<tr>{% for c in r %}<td class="{{ kind(c) }}">{{ c | safe }}</td>{% endfor %}</tr>
+{% for r in b.rows %}<tr>{% for c in r %}<td class="{{ kind(c) }}">{{ c | safe }}</td>
+{% endfor %}</tr>
 {% endfor %}</table></div>
 {% else %}<figure id="{{ b.label or b.path.stem }}"><img alt="{{ b.caption | striptags }}"
- src="data:image/png;base64,{{ embed(b.path) }}">
+ loading="lazy" src="figures/{{ b.path.name }}">
 <figcaption>{{ b.caption | safe }} <small>({{ b.path.name }})</small></figcaption></figure>
 {% endif %}{% endmacro %}
-{% for s in doc.sections if s.lead %}<section id="{{ s.anchor }}" class="lead"><h2>{{ s.title }}</h2>
+{% for s in doc.sections if s.lead %}<section id="{{ s.anchor }}" class="lead">
+<h2>{{ s.title }}</h2>
 {% for b in s.blocks %}{{ block(b) }}{% endfor %}</section>
 {% endfor %}<nav><h2>Contents: the evidence</h2><ul>{% for s in doc.sections if not s.lead %}
 <li><a href="#{{ s.anchor }}">{{ s.title }}</a></li>{% endfor %}</ul></nav>
@@ -134,12 +136,8 @@ def _kind(cell: str) -> str:
     return "num" if cell == "n/a" or _NUMERIC.match(cell.strip()) else "txt"
 
 
-def _embed(path: Path) -> str:
-    return base64.b64encode(Path(path).read_bytes()).decode("ascii")
-
-
 def render_html(doc: Document) -> str:
-    """Render ``doc`` as one self-contained HTML page (figures embedded).
+    """Render ``doc`` as one HTML page (figures shown from ``figures/`` beside it).
 
     Parameters
     ----------
@@ -152,7 +150,7 @@ def render_html(doc: Document) -> str:
     """
     env = jinja2.Environment(autoescape=jinja2.select_autoescape(default=True))
     template = env.from_string(_TEMPLATE)
-    return template.render(doc=doc, embed=_embed, kind=_kind)
+    return template.render(doc=doc, kind=_kind)
 
 
 def write_table_csv(table: Table, folder: Path) -> Path:

@@ -193,9 +193,10 @@ def _band_handles(bands: Sequence[tuple[float, float, str, str]], t_end_s: float
     return [Patch(color=c, alpha=0.3, label=lab) for lab, c in seen.items()]
 
 
-PNG_COLORS = 16
+PNG_COLORS = 24
 """Palette size of the report's PNGs: line figures use a dozen colours and their antialiased
-edges, so an adaptive 16-colour palette keeps them visually unchanged at a quarter of the size
+edges, so an adaptive 24-colour palette keeps them (grid lines included) visually unchanged at
+a third of the size
 (stacked charts and the profile ask for more)."""
 
 
@@ -395,6 +396,20 @@ def _draw_panel(ax: Any, series: Sequence[Series], out: str) -> None:
     _off_scale_note(ax, series, out)
 
 
+def _fixed_labels(ax: Any, title: str, ylabel: str) -> None:
+    """Title and y label at fixed positions: matplotlib then skips the per-draw search for
+    their place (a quarter of a grid figure's drawing time); the title is set right, away
+    from the y axis's offset text (``1e-4``) on the left."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.set_title(title, y=1.0, pad=4.0, loc="right")
+    ax.set_ylabel(ylabel)
+    ax.yaxis.set_label_coords(-0.12, 0.5)
+    # at most five intervals per axis: fewer tick objects to make and draw, still readable
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 5, 10]))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=5))
+
+
 def _draw_error_grid(
     axes: Any,
     series: Sequence[Series],
@@ -419,12 +434,12 @@ def _draw_error_grid(
             ax.plot(np.asarray(tb) / 60.0, b, color="#b42318", ls=":", lw=1.3, label="spec limit")
             ax.plot(np.asarray(tb) / 60.0, -np.asarray(b), color="#b42318", ls=":", lw=1.3)
             ax.set_ylim(min(ylim[0], -np.nanmax(b) * 1.05), max(ylim[1], np.nanmax(b) * 1.05))
-        ax.set_title(OUTPUT_LABELS.get(out, out))
-        ax.set_ylabel(f"[{units.get(out, '')}]")
+        _fixed_labels(ax, OUTPUT_LABELS.get(out, out), f"[{units.get(out, '')}]")
         ax.set_xlim(0.0, t_end / 60.0)
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=False)
         if k // ncol == nrow - 1 or k + ncol >= n:
             ax.set_xlabel("time [min]")
+            ax.xaxis.set_label_coords(0.5, -0.13)
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].set_visible(False)
     handles: list[Any] = []

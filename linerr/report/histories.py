@@ -5,8 +5,9 @@ A netCDF-3 file (xarray's scipy writer: no extra dependency) compressed with gzi
 it as it is (``xarray.open_dataset("histories.nc.gz")``, scipy engine). Each distinct plotted
 series is stored once (the ideal-sensor run drawn in twenty figures is one variable) as float32
 (7 significant digits, far finer than any figure), on its own time dimension; the attributes name
-the series, its figure(s), its output and unit. The budget's one-sigma histories per output and
-per term group and the CEP are stored in float64.
+the series, its figure(s), its output and unit. The budget's one-sigma history of every output
+and its CEP are stored in float64 (the per-source budget itself is ``linerr budget``'s netCDF
+export, :func:`linerr.propagate.budget_to_netcdf`).
 """
 
 from __future__ import annotations
@@ -24,48 +25,37 @@ __all__ = ["histories_dataset", "write_histories"]
 
 
 def _budget_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
-    from linerr.errormodel.layout import LINEAR_OUTPUTS
+    """The budget's one-sigma history of every linear output (all sources) and its CEP."""
     from linerr.outputs import OUTPUT_SI_UNITS
 
     b = ctx.budget
     cov = b.covariance
-    groups: dict[str, list[int]] = {}
-    for s, name in enumerate(cov.names):
-        groups.setdefault(".".join(name.split(".")[:2]), []).append(s)
-    var = np.zeros((len(b.time), len(LINEAR_OUTPUTS), len(groups)))
-    for k in range(len(b.time)):
-        v = cov.variance_at(k)
-        for j, idx in enumerate(groups.values()):
-            var[k, :, j] = v[:, idx].sum(axis=1)
-    units = [OUTPUT_SI_UNITS[o] for o in LINEAR_OUTPUTS]
+    var = cov.variances()  # outputs, plus north / east ground distance (m)
+    names = list(var)
+    sigma = np.column_stack([np.sqrt(np.maximum(var[o], 0.0)) for o in names])
+    units = [OUTPUT_SI_UNITS.get(o, "m") for o in names]
     coords = {
         "budget_time": (
             "budget_time",
             np.asarray(b.time, dtype=float),
             {"units": "s", "long_name": "elapsed time"},
         ),
-        "output": ("output", list(LINEAR_OUTPUTS), {"long_name": "navigation error output"}),
+        "output": ("output", names, {"long_name": "navigation error output"}),
         "output_unit": ("output", units, {"long_name": "SI unit of each output"}),
-        "group": ("group", list(groups), {"long_name": "sensor term group (dotted prefix)"}),
     }
     data = {
-        "group_variance": (
-            ("budget_time", "output", "group"),
-            var,
-            {
-                "long_name": "variance contribution of each term group (tolerance as one sigma)",
-                "units": "output_unit squared",
-            },
-        ),
         "sigma": (
             ("budget_time", "output"),
-            np.sqrt(np.maximum(var.sum(axis=2), 0.0)),
-            {"long_name": "one-sigma error, all sources", "units": "output_unit"},
+            sigma,
+            {
+                "long_name": "one-sigma error, all sources (linear covariance)",
+                "units": "output_unit",
+            },
         ),
         "cep": (
             ("budget_time",),
             np.asarray(cov.cep(), dtype=float),
-            {"long_name": "circular error probable (exact)", "units": "m"},
+            {"long_name": "circular error probable (exact, elliptical Gaussian)", "units": "m"},
         ),
     }
     return coords, data

@@ -275,7 +275,8 @@ def test_files_are_readable_by_colleagues_and_histories_are_one_netcdf(built: Pa
         assert mode == want, (p, oct(mode))
     assert not list((out / "data").glob("term_*.csv"))  # no history CSVs per figure any more
     with xr.open_dataset(out / "data" / "histories.nc.gz") as ds:
-        assert "cep" in ds and "group_variance" in ds
+        assert "cep" in ds
+        assert "sigma" in ds
         labels = {ds[v].attrs.get("long_name", "") for v in ds.data_vars if v.startswith("series_")}
         assert any("ideal sensors" in lab for lab in labels)
         ideal = [v for v in ds.data_vars if "ideal sensors" in ds[v].attrs.get("long_name", "")]
@@ -319,17 +320,21 @@ def test_first_screen_is_the_decision(built: Path, browser: Any) -> None:
             assert limit in li.text
     assert "-" not in "".join(li.text.split("exceeds by")[0][-2:] for li in verdicts)
     text = summary.text
-    assert "What to buy" in text and "Cost of the allocated set" in text
-    assert "Verification of the allocated set" in text and "Monte Carlo" in text
+    assert "What to buy" in text
+    assert "Cost of the allocated set" in text
+    assert "Verification of the allocated set" in text
+    assert "Monte Carlo" in text
     buy = summary.find_element("css selector", "table")
     assert buy.rect["y"] < height  # the allocation table starts on the first screen
     header = [th.text for th in buy.find_elements("css selector", "th")]
-    assert header[:3] == ["term group", "now", "allocated"] and "cost share [%]" in header
+    assert header[:3] == ["term group", "now", "allocated"]
+    assert "cost share [%]" in header
     # the summary comes before the contents and the evidence, and its links resolve
     order = browser.execute_script(
         "return [...document.querySelectorAll('section, nav')].map(e => e.id || e.tagName)"
     )
-    assert order[0] == "summary" and order[1] == "NAV"
+    assert order[0] == "summary"
+    assert order[1] == "NAV"
     hrefs = [
         a.get_attribute("href").split("#", 1)[1] for a in summary.find_elements("css selector", "a")
     ]

@@ -149,7 +149,8 @@ def test_page_recomputes_the_cep_rate_exactly(
     vn = float(browser.find_element("id", "sigma-v_north").get_attribute("data-value"))
     assert vn == pytest.approx(float(b.covariance.sigma()["v_north"][-1]) / 0.3048, rel=1e-6)
     ms = float(browser.find_element("id", "ms").get_attribute("data-value"))
-    assert np.isfinite(ms) and ms > 0.0  # timed by benchmarks/bench_report.py, not here
+    assert np.isfinite(ms)
+    assert ms > 0.0
     errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
     assert errors == []
 

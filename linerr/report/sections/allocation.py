@@ -7,6 +7,7 @@ comparison of methods.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -63,6 +64,7 @@ def run_allocation(ctx: Context) -> dict[str, Any] | None:
     options = scenario_options(ctx.scenario)
     sim = ctx.scenario.simulator_options()
     ctx.say(f"allocation: solving and verifying ({options.method})")
+    statistical_mc = options.method == "statistical" and ctx.mc_runs >= 2
     main = allocate_scenario(
         ctx.trajectory,
         ctx.sensor_set,
@@ -70,9 +72,11 @@ def run_allocation(ctx: Context) -> dict[str, Any] | None:
         limits,
         options=options,
         seed=ctx.seed,
-        monte_carlo_runs=ctx.mc_runs if ctx.mc_runs >= 2 else None,
+        nonlinear=not statistical_mc,
         **sim,
     )
+    if statistical_mc and main.result.feasible:
+        main = _monte_carlo_check(ctx, main)
     ctx.say("allocation: the other readings of the spec, for comparison")
     others = {
         m: allocate_scenario(
@@ -91,6 +95,88 @@ def run_allocation(ctx: Context) -> dict[str, Any] | None:
     out = {"main": main, "method": options.method, "others": others, "options": options}
     ctx.cache["allocation"] = out
     return dict(out)
+
+
+def _draw_scales(main: Any, sensor_set: Any) -> dict[str, float]:
+    """Per source, the factor on its nominal one-sigma that the statistical check draws with
+    (its allocated tolerance over the nominal, over its declared sigma multiple)."""
+    ksig = dict(zip(main.table.sources, main.problem.sigma_multiple, strict=True))
+    out = {}
+    for name, tol in main.result.tolerances.items():
+        nominal = sensor_set.source(name).tolerance
+        out[name] = tol.value / nominal / float(ksig.get(name, 1.0)) if nominal > 0 else 1.0
+    return out
+
+
+def _monte_carlo_check(ctx: Context, main: Any) -> Any:
+    """The statistical answer checked by a Monte Carlo of ``ctx.mc_runs`` runs, at the
+    allocated tolerances. When they draw every source at its nominal sigma (every scale 1 to
+    1e-6: an answer at its ceilings, as on the thesis), the report's own nominal Monte Carlo
+    (same seed, runs and options) is that batch, and is reused instead of run again; the
+    statistics differ from a fresh batch by at most that 1e-6 relative, far inside the
+    sampling tolerance stated beside them."""
+    import math
+
+    from linerr.allocate.adapter import (
+        MC_CONFIDENCE_Z,
+        ScenarioAllocation,
+        monte_carlo_runs_needed,
+        monte_carlo_statistics,
+        monte_carlo_verifier,
+    )
+    from linerr.report.sections.monte_carlo import run_monte_carlo
+
+    problem, result, ver = main.problem, main.result, main.verification
+    n = int(ctx.mc_runs)
+    scales = _draw_scales(main, ctx.sensor_set)
+    probs = {
+        "position_probability": problem.position_probability,
+        "velocity_probability": problem.velocity_probability,
+    }
+    run: Callable[[Any], Any]
+    if all(abs(k - 1.0) <= 1e-6 for k in scales.values()):
+        mc = run_monte_carlo(ctx)
+        check = (
+            f"{n}-run Monte Carlo, seed {ctx.seed} (the report's nominal batch: the allocated "
+            "set is the nominal one)"
+        )
+
+        def reuse(_: Any) -> Any:
+            return monte_carlo_statistics(mc, ctx.trajectory, **probs)
+
+        run = reuse
+    else:
+        check = f"{n}-run Monte Carlo, seed {ctx.seed}, at the allocated tolerances"
+        ksig = dict(zip(main.table.sources, problem.sigma_multiple, strict=True))
+        run = monte_carlo_verifier(
+            ctx.trajectory,
+            ctx.sensor_set,
+            sigma_multiple=ksig,
+            n_runs=n,
+            seed=ctx.seed,
+            **probs,
+            **ctx.scenario.simulator_options(),
+        )
+    verified = replace(problem.verify(result, run), fragility=ver.fragility)
+    needed = monte_carlo_runs_needed(verified.linear_margin)
+    sampling = MC_CONFIDENCE_Z / math.sqrt(2.0 * n)
+    info = {
+        "runs_needed": needed,
+        "confidence": 0.99,
+        "runs": n,
+        "half_width": sampling,
+        "resolves": bool(needed is not None and n >= needed),
+    }
+    return ScenarioAllocation(
+        main.table,
+        problem,
+        replace(result, verified=verified),
+        verified,
+        check,
+        main.design_margin,
+        sampling,
+        info,
+    )
 
 
 def group_costs(problem: Any, ratios: Any) -> Any:
@@ -216,6 +302,12 @@ def _comparison_table(res: Any) -> Any:
     )
 
 
+def describe_point(e: Any) -> str:
+    """Where a check is tightest: ``"horizontal_position at 30.0 min: 0.488 against 0.5 nmi"``
+    (value and limit, never a signed excess)."""
+    return f"{e.output} at {e.time / 60:.1f} min: {e.value:.4g} against {e.limit:.4g} {e.unit}"
+
+
 def verification_rows(main: Any) -> list[tuple[Any, ...]]:
     """Linear and nonlinear margins of the allocated set, with the check's tolerance."""
     ver = main.verification
@@ -225,7 +317,7 @@ def verification_rows(main: Any) -> list[tuple[Any, ...]]:
             float(ver.linear_margin),
             "exact (1e-6 relative)",
             margin_words(ver.linear_margin, tolerance=1e-6),
-            ver.linear_worst.describe(),
+            describe_point(ver.linear_worst),
         )
     ]
     if ver.nonlinear_margin is not None and ver.nonlinear_worst is not None:
@@ -238,7 +330,7 @@ def verification_rows(main: Any) -> list[tuple[Any, ...]]:
                 if h > 0
                 else "deterministic",
                 margin_words(ver.nonlinear_margin, tolerance=h),
-                ver.nonlinear_worst.describe(),
+                describe_point(ver.nonlinear_worst),
             )
         )
     return rows
@@ -276,13 +368,12 @@ def _pareto(ctx: Context, sec: Section, problem: Any, res: Any) -> None:
     par = pareto_sweep(problem)
     nominal = res.comparisons.get("nominal")
     halved = res.comparisons.get("all_halved")
-    png = ctx.save(
-        plot_pareto_front(
-            par,
-            nominal_cost=None if nominal is None else float(nominal.cost),
-            halved_cost=None if halved is None else float(halved.cost),
-        ),
+    png = ctx.render(
+        plot_pareto_front,
         "pareto",
+        par,
+        nominal_cost=None if nominal is None else float(nominal.cost),
+        halved_cost=None if halved is None else float(halved.cost),
     )
     sec.add(
         Figure(
@@ -334,7 +425,8 @@ def allocation_section(ctx: Context) -> Section:
     ctx.data["allocation"] = main.to_dict()
     if not res.feasible or main.verification is None:
         sec.add(
-            f"The specification cannot be met within the technology floors: <pre>{esc(res.explain())}</pre>"
+            "The specification cannot be met within the technology floors: "
+            f"<pre>{esc(res.explain())}</pre>"
         )
         return sec
     sec.add(_intro(main, alloc["method"], alloc["options"]))

@@ -134,14 +134,13 @@ def _envelopes(ctx: Context) -> Figure:
         ),
         Series("all constant terms at tolerance, linear", det, t, LIN),
     ]
-    png = ctx.save(
-        plot_error_grid(
-            series,
-            unit_map(),
-            title="Covariance envelopes with the deterministic responses overlaid",
-            segments=ctx.trajectory.segments,
-        ),
+    png = ctx.render(
+        plot_error_grid,
         "covariance_envelopes",
+        series,
+        unit_map(),
+        title="Covariance envelopes with the deterministic responses overlaid",
+        segments=ctx.trajectory.segments,
     )
     ctx.keep("covariance_envelopes", series)
     return Figure(
@@ -180,17 +179,16 @@ def _cep(ctx: Context, sec: Section, times: list[float]) -> None:
     sig = linear_to_report(cov.sigma())
     det = linear_to_report(b.responses.combine("all"))
     hor_bound, rate_lim = horizontal_bound(ctx.scenario.limits, t)
-    png = ctx.save(
-        plot_cep(
-            t,
-            cep,
-            rate,
-            deterministic_nmi=det["horizontal_position"],
-            bound_nmi=hor_bound,
-            rate_limit_nmi_hr=rate_lim,
-            segments=ctx.trajectory.segments,
-        ),
+    png = ctx.render(
+        plot_cep,
         "cep",
+        t,
+        cep,
+        rate,
+        deterministic_nmi=det["horizontal_position"],
+        bound_nmi=hor_bound,
+        rate_limit_nmi_hr=rate_lim,
+        segments=ctx.trajectory.segments,
     )
     sec.add(
         Figure(
@@ -263,9 +261,12 @@ def budget_section(ctx: Context) -> Section:
     shares = _budget_tables(ctx, sec, times)
     ctx.data["budget_shares_percent"] = {"times_s": times, "shares": shares}
     ctx.say("budget: stacked chart")
-    png = ctx.save(
-        plot_budget_bars(shares, times, title="Share of each term group in the error variance"),
+    png = ctx.render(
+        plot_budget_bars,
         "budget_shares",
+        shares,
+        times,
+        title="Share of each term group in the error variance",
         colors=48,
     )
     sec.add(

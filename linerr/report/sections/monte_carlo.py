@@ -110,14 +110,13 @@ def _figure(ctx: Context, mc: Any, n: int) -> Figure:
             {"color": "#2a9d8f", "lw": 1.1, "ls": "--"},
         ),
     ]
-    png = ctx.save(
-        plot_error_grid(
-            series,
-            unit_map(),
-            title=f"Monte Carlo ({n} nonlinear runs) versus linear covariance",
-            segments=ctx.trajectory.segments,
-        ),
+    png = ctx.render(
+        plot_error_grid,
         "monte_carlo_vs_covariance",
+        series,
+        unit_map(),
+        title=f"Monte Carlo ({n} nonlinear runs) versus linear covariance",
+        segments=ctx.trajectory.segments,
     )
     ctx.keep("monte_carlo_vs_covariance", series)
     return Figure(
@@ -159,7 +158,8 @@ def monte_carlo_section(ctx: Context) -> Section:
     sec.add(
         num_table(
             "validation_monte_carlo",
-            f"Monte Carlo ({n} runs) versus linear covariance at t = {ctx.budget.time[-1] / 60:.0f} min",
+            f"Monte Carlo ({n} runs) versus linear covariance at t = "
+            f"{ctx.budget.time[-1] / 60:.0f} min",
             (
                 "output",
                 "unit",

@@ -112,16 +112,15 @@ def schuler_section(ctx: Context) -> Section:
     ctx.say("schuler: nonlinear runs")
     series = _schuler_series(ctx, tr84, b84)
     outs = ("yaw", "v_north", "v_east", "lat", "lon", "horizontal_position")
-    png = ctx.save(
-        plot_error_grid(
-            series,
-            unit_map(),
-            title="Constant terms of each sensor over one Schuler period (84 min)",
-            segments=tr84.segments,
-            outputs=outs,
-            bounds=limit_bounds(ctx.scenario.limits, np.asarray(b84.time)),
-        ),
+    png = ctx.render(
+        plot_error_grid,
         "schuler_84min",
+        series,
+        unit_map(),
+        title="Constant terms of each sensor over one Schuler period (84 min)",
+        segments=tr84.segments,
+        outputs=outs,
+        bounds=limit_bounds(ctx.scenario.limits, np.asarray(b84.time)),
     )
     ctx.keep("schuler_84min", series)
     sec.add(
@@ -180,14 +179,13 @@ def gyro_types_section(ctx: Context) -> Section:
             "ideal sensors", sim_to_report(ideal), np.asarray(ideal.time_s), IDEAL, reference=True
         ),
     ]
-    png = ctx.save(
-        plot_error_grid(
-            series,
-            unit_map(),
-            title="Scenario gyro versus two-degree-of-freedom gyro (all gyro errors, nonlinear)",
-            segments=ctx.trajectory.segments,
-        ),
+    png = ctx.render(
+        plot_error_grid,
         "laser_vs_2dof",
+        series,
+        unit_map(),
+        title="Scenario gyro versus two-degree-of-freedom gyro (all gyro errors, nonlinear)",
+        segments=ctx.trajectory.segments,
     )
     ctx.keep("laser_vs_2dof", series)
     sec.add(

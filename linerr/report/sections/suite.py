@@ -82,12 +82,12 @@ def suite_section(ctx: Context) -> Section:
         n_runs=0,
         seeds=(ctx.seed,),
         include_10x=False,
-        analytic=True,
+        analytic=ctx.analytic,
         structure=False,  # the structure section runs the structural-mode study itself
         workers=ctx.workers,
     )
     fails = vr.failures()
-    ok = not fails and all(a.passed for a in vr.analytic)
+    ok = not fails and all(a.passed for a in vr.analytic)  # an empty list passes
     sec.add(
         "The validation suite (<code>linerr.validate</code>, here without its Monte Carlo, which "
         "is {ref:sec:monte-carlo}, and without the 10 x tolerance cases; full run: "
@@ -95,7 +95,14 @@ def suite_section(ctx: Context) -> Section:
         f"{'passes' if ok else 'FAILS'}</b>: {len(vr.cases)} per-source linear-versus-nonlinear "
         f"comparisons, {len(fails)} above their bar; {sum(a.passed for a in vr.analytic)} of "
         f"{len(vr.analytic)} analytic (closed-form) cases pass, each against the tolerance in its "
-        "row."
+        "row"
+        + (
+            ""
+            if vr.analytic
+            else " (not run here: they check the library whatever the scenario; "
+            "<code>linerr validate</code> runs them)"
+        )
+        + "."
     )
     ctx.data.setdefault("validation", {})["suite_worst_nrms"] = vr.worst_nrms()
     sec.add(_nrms_table(vr))

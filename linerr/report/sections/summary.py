@@ -28,8 +28,14 @@ def _reading_name(method: str, problem: Any) -> str:
             f"{problem.velocity_probability:.4g})"
         )
     if method == "worst_case":
-        return f"guaranteed worst case (every sign of every term, noise at {problem.noise_sigma:g} sigma)"
-    return f"the thesis's deterministic run (the data set's signs, noise at {problem.noise_sigma:g} sigma)"
+        return (
+            "guaranteed worst case (every sign of every term, noise at "
+            f"{problem.noise_sigma:g} sigma)"
+        )
+    return (
+        f"the thesis's deterministic run (the data set's signs, noise at {problem.noise_sigma:g} "
+        "sigma)"
+    )
 
 
 def verdict_line(method: str, problem: Any, verdicts: list[LimitVerdict]) -> str:
@@ -138,7 +144,8 @@ def summary_section(ctx: Context) -> Section:
     alloc = run_allocation(ctx)
     if alloc is None:
         sec.add(
-            "The scenario sets no velocity or horizontal-position limit: there is nothing to decide."
+            "The scenario sets no velocity or horizontal-position limit: there is nothing to "
+            "decide."
         )
         return sec
     main = alloc["main"]
@@ -150,12 +157,20 @@ def summary_section(ctx: Context) -> Section:
     res = main.result
     if not res.feasible:
         sec.add(
-            f"<b class='fail'>No tolerance set meets the spec</b> within the technology floors: {esc(res.explain())}"
+            "<b class='fail'>No tolerance set meets the spec</b> within the technology floors: "
+            f"{esc(res.explain())}"
         )
         return sec
+    at_ceiling = all(abs(r - 1.0) < 1e-6 for r in res.ratios.values())
     sec.add(
         f"<b>What to buy</b> ({esc(READING_TITLES[alloc['method']])} reading, the scenario's "
-        "[allocation] method): the cheapest tolerances that meet every limit."
+        "[allocation] method): the cheapest tolerances that meet every limit"
+        + (
+            ": <b class='pass'>the nominal set itself</b>, every group at its ceiling (nothing "
+            "needs tightening in this reading)."
+            if at_ceiling
+            else "."
+        )
     )
     sec.add(
         num_table(

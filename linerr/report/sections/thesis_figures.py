@@ -83,14 +83,13 @@ def _term_figure(ctx: Context, group: str, kind: str) -> Figure:
     series = term_series(ctx, group, kind)
     name = "term_" + group.replace(".", "_")
     sensor = group.split(".")[0]
-    png = ctx.save(
-        plot_error_grid(
-            series,
-            unit_map(),
-            title=f"{group_title(group).capitalize()}: navigation errors",
-            segments=ctx.trajectory.segments,
-        ),
+    png = ctx.render(
+        plot_error_grid,
         name,
+        series,
+        unit_map(),
+        title=f"{group_title(group).capitalize()}: navigation errors",
+        segments=ctx.trajectory.segments,
     )
     ctx.keep(name, series)
     return Figure(

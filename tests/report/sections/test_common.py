@@ -31,7 +31,8 @@ def test_groups_come_from_the_sensor_set_so_new_terms_appear(thesis_scenario: ob
 
     ss = thesis_scenario.sensors()  # type: ignore[attr-defined]
     groups = [g for g, _ in term_groups(ss)]
-    assert groups[0].startswith("gyro.") and "accel.bias" in groups
+    assert groups[0].startswith("gyro.")
+    assert "accel.bias" in groups
     # drop a term: it leaves every list; nothing is hard-coded
     fewer = SensorSet(ss.name, tuple(s for s in ss.sources if not s.name.startswith("accel.lag")))
     assert "accel.lag" not in [g for g, _ in term_groups(fewer)]

@@ -1,0 +1,72 @@
+"""Deferred figure rendering: sections describe their figures, the report draws them at the end
+on the process pool (:func:`linerr.pool.pool_map`), two at a time on two cores.
+
+Drawing a nine-panel figure at 150 dpi costs most of a second of matplotlib's Python-level
+work, and a report has about twenty; the numbers do not depend on the drawing, so sections
+record ``(plot function, arguments, file name)`` and go on, and :func:`render_figures` draws
+them all in parallel once the sections are done. A plot function and its arguments must be
+picklable (module-level function, numpy arrays, dataclasses).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["FigureJob", "render_figures"]
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure to draw: ``module.function(*args, **kwargs)`` saved as ``NAME.png``."""
+
+    module: str
+    function: str
+    name: str
+    args: tuple[Any, ...] = ()
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    colors: int | None = None
+
+    @classmethod
+    def of(
+        cls, fn: Callable[..., Any], name: str, *args: Any, colors: int | None = None, **kwargs: Any
+    ) -> FigureJob:
+        """A job for the module-level plot function ``fn``."""
+        return cls(fn.__module__, fn.__name__, name, tuple(args), dict(kwargs), colors)
+
+
+def _draw(shared: tuple[Path, bool], job: FigureJob) -> str:
+    """Draw and save one job (in a pool worker, or in the calling process)."""
+    from linerr.report.figures import PNG_COLORS, save_figure
+
+    folder, svg = shared
+    fn = getattr(importlib.import_module(job.module), job.function)
+    fig = fn(*job.args, **job.kwargs)
+    save_figure(fig, folder, job.name, svg=svg, colors=job.colors or PNG_COLORS)
+    return job.name
+
+
+def render_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: int) -> list[str]:
+    """Draw every job into ``folder`` (PNG, and SVG with ``svg``) on ``workers`` processes.
+
+    Parameters
+    ----------
+    jobs : list of FigureJob
+    folder : Path
+    svg : bool
+    workers : int
+        Processes (1: in the calling process).
+
+    Returns
+    -------
+    list of str
+        The names drawn, in completion order.
+    """
+    if workers <= 1 or len(jobs) <= 1:
+        return [_draw((folder, svg), job) for job in jobs]
+    from linerr.pool import pool_map
+
+    return [name for _, name in pool_map(_draw, (folder, svg), jobs, workers)]
