@@ -404,7 +404,7 @@ def _fixed_labels(ax: Any, title: str, ylabel: str) -> None:
 
     ax.set_title(title, y=1.0, pad=4.0, loc="right")
     ax.set_ylabel(ylabel)
-    ax.yaxis.set_label_coords(-0.12, 0.5)
+    ax.yaxis.set_label_coords(-0.17, 0.5)
     # at most five intervals per axis: fewer tick objects to make and draw, still readable
     ax.xaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 5, 10]))
     ax.yaxis.set_major_locator(MaxNLocator(nbins=5))
@@ -455,7 +455,13 @@ def _draw_error_grid(
     labels += [h.get_label() for h in extra]
     fig.suptitle(title, fontsize=12.5, fontweight="bold", y=1.0 - 0.12 / fig.get_figheight())
     ncol_legend = min(len(labels), 4)
-    fixed_layout(fig, legend_rows=int(np.ceil(len(labels) / max(ncol_legend, 1))), hspace=0.42)
+    fixed_layout(
+        fig,
+        legend_rows=int(np.ceil(len(labels) / max(ncol_legend, 1))),
+        left=0.95,
+        hspace=0.42,
+        wspace=0.32,
+    )
     fig.legend(handles, labels, loc="lower center", ncol=ncol_legend, frameon=False)
 
 

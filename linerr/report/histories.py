@@ -3,9 +3,12 @@ self-describing file: ``data/histories.nc.gz``.
 
 A netCDF-3 file (xarray's scipy writer: no extra dependency) compressed with gzip; xarray reads
 it as it is (``xarray.open_dataset("histories.nc.gz")``, scipy engine). Each distinct plotted
-series is stored once (the ideal-sensor run drawn in twenty figures is one variable) as float32
-(7 significant digits, far finer than any figure), on its own time dimension; the attributes name
-the series, its figure(s), its output and unit. The budget's one-sigma history of every output
+series is stored once (the ideal-sensor run drawn in twenty figures is one variable), on its own
+time dimension, packed the CF way: 16-bit integers with ``scale_factor`` and ``add_offset``
+attributes (xarray unpacks them on reading; NaN as ``_FillValue``), so a value is within 1/65532
+of its series' range of the computed one, about 1e-5 of its peak, far finer than any figure;
+the attributes name the series, its figure(s), its output and unit. The tables keep full
+precision in their CSVs. The budget's one-sigma history of every output
 and its CEP are stored in float64 (the per-source budget itself is ``linerr budget``'s netCDF
 export, :func:`linerr.propagate.budget_to_netcdf`).
 """
@@ -21,7 +24,7 @@ import numpy as np
 
 from linerr.report.context import Context, report_unit
 
-__all__ = ["histories_dataset", "write_histories"]
+__all__ = ["histories_dataset", "packing", "write_histories"]
 
 
 def _budget_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -61,6 +64,31 @@ def _budget_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
     return coords, data
 
 
+def packing(values: Any) -> dict[str, Any]:
+    """CF packing of one series into int16: ``scale_factor``, ``add_offset``, ``_FillValue``.
+
+    Parameters
+    ----------
+    values : array_like
+        The series (NaN allowed).
+
+    Returns
+    -------
+    dict
+        An xarray encoding.
+    """
+    a = np.asarray(values, dtype=float)
+    fin = a[np.isfinite(a)]
+    lo, hi = (float(fin.min()), float(fin.max())) if fin.size else (0.0, 0.0)
+    scale = (hi - lo) / 65532.0 if hi > lo else 1.0
+    return {
+        "dtype": "int16",
+        "scale_factor": scale,
+        "add_offset": 0.5 * (hi + lo),
+        "_FillValue": np.int16(-32768),
+    }
+
+
 def _series_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
     coords: dict[str, Any] = {}
     data: dict[str, Any] = {}
@@ -70,7 +98,7 @@ def _series_variables(ctx: Context) -> tuple[dict[str, Any], dict[str, Any]]:
         for s in series:
             t = np.asarray(s.time_s, dtype=float)
             for out, v in s.values.items():
-                arr = np.asarray(v, dtype=np.float32)
+                arr = np.asarray(v, dtype=float)
                 key = hashlib.sha1(t.tobytes() + arr.tobytes()).hexdigest()
                 if key in seen:
                     name = seen[key]
@@ -140,7 +168,9 @@ def write_histories(ctx: Context, path: Path) -> Path:
     """
     from linerr.fileio import atomic_open
 
-    payload = bytes(histories_dataset(ctx).to_netcdf(engine="scipy"))
+    ds = histories_dataset(ctx)
+    encoding = {v: packing(ds[v].values) for v in ds.data_vars if str(v).startswith("series_")}
+    payload = bytes(ds.to_netcdf(engine="scipy", encoding=encoding))
     with atomic_open(path, "wb") as handle:
         handle.write(gzip.compress(payload, compresslevel=6, mtime=0))
     return Path(path)

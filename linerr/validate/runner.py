@@ -344,6 +344,8 @@ def run_validation(
     scheduler: str | None = None,
     structure: bool = True,
     progress: Progress | None = None,
+    trajectory: Any = None,
+    budget: Any = None,
 ) -> ValidationResult:
     """Validate the linear model of a scenario against the nonlinear simulator.
 
@@ -382,6 +384,9 @@ def run_validation(
         first-order and rectification treatments explain (reported, not scored).
     progress : callable, optional
         ``progress(done, total, label)`` after every step. The library never prints.
+    trajectory, budget : optional
+        The scenario's own trajectory and linear budget at its flight length, already made
+        (the report's): used for that duration instead of being made again.
 
     Returns
     -------
@@ -442,10 +447,20 @@ def run_validation(
     budgets: dict[float, Any] = {}
     for d in durs:
         t0 = _time.perf_counter()
-        tr = sc.trajectory(duration=d)
+        reuse = trajectory is not None and budget is not None and d == a.duration
+        tr = trajectory if reuse else sc.trajectory(duration=d)
         dur = float(tr.time[-1])
-        bud = error_budget(
-            tr, ss, output_rate=a.output_rate, vertical=vertical, alignment=align, gravity=gravity
+        bud = (
+            budget
+            if reuse
+            else error_budget(
+                tr,
+                ss,
+                output_rate=a.output_rate,
+                vertical=vertical,
+                alignment=align,
+                gravity=gravity,
+            )
         )
         trajs[dur], budgets[dur] = tr, bud
         step(f"linear model, {dur:g} s")

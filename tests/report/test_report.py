@@ -324,6 +324,9 @@ def test_first_screen_is_the_decision(built: Path, browser: Any) -> None:
     assert "Cost of the allocated set" in text
     assert "Verification of the allocated set" in text
     assert "Monte Carlo" in text
+    for p in summary.find_elements("css selector", "p"):
+        if p.text.startswith(("Cost of the allocated set", "Verification of the allocated set")):
+            assert p.rect["y"] + p.rect["height"] <= height, p.text  # on the first screen
     buy = summary.find_element("css selector", "table")
     assert buy.rect["y"] < height  # the allocation table starts on the first screen
     header = [th.text for th in buy.find_elements("css selector", "th")]

@@ -85,6 +85,8 @@ def suite_section(ctx: Context) -> Section:
         analytic=ctx.analytic,
         structure=False,  # the structure section runs the structural-mode study itself
         workers=ctx.workers,
+        trajectory=ctx.trajectory,
+        budget=ctx.budget,
     )
     fails = vr.failures()
     ok = not fails and all(a.passed for a in vr.analytic)  # an empty list passes

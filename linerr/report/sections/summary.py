@@ -8,7 +8,7 @@ from typing import Any
 
 from linerr.report.context import Context, num_table
 from linerr.report.document import Section
-from linerr.report.sections.allocation import allocation_rows, run_allocation, verification_rows
+from linerr.report.sections.allocation import allocation_rows, run_allocation
 from linerr.report.sections.common import esc, margin_words
 from linerr.report.sections.readings import (
     READING_TITLES,
@@ -83,13 +83,23 @@ def _cost_line(main: Any) -> str:
 
 
 def _verification_line(main: Any) -> str:
-    rows = verification_rows(main)
-    parts = [f"{esc(r[0])}: {esc(r[3])} ({esc(r[2])})" for r in rows]
+    ver = main.verification
+    parts = [f"linear re-evaluation from the raw table {margin_words(ver.linear_margin)}"]
+    if ver.nonlinear_margin is not None:
+        h = main.sampling_tolerance
+        m = ver.nonlinear_margin
+        text = f"nonlinear check ({esc(main.nonlinear_check)}) {margin_words(m)}"
+        if h > 0:
+            inside = m >= -h
+            text += f", sampling uncertainty +-{100 * h:.1f} % (99 %): " + (
+                "consistent with the spec being met" if inside else "the spec is not met"
+            )
+        parts.append(text)
     mc = main.monte_carlo or {}
     if mc.get("runs_needed") and not mc.get("resolves"):
         parts.append(
-            f"{mc.get('runs', 0)} runs do not resolve the linear margin; {mc['runs_needed']} would "
-            "(<code>linerr allocate --runs auto</code>)"
+            f"{mc.get('runs', 0)} runs cannot resolve the linear margin; {mc['runs_needed']} "
+            "would (<code>linerr allocate --runs auto</code>)"
         )
     return (
         "<b>Verification</b> of the allocated set: "
@@ -172,6 +182,8 @@ def summary_section(ctx: Context) -> Section:
             else "."
         )
     )
+    sec.add(_cost_line(main))
+    sec.add(_verification_line(main))
     sec.add(
         num_table(
             "summary_allocation",
@@ -180,8 +192,6 @@ def summary_section(ctx: Context) -> Section:
             allocation_rows(main.problem, res),
         )
     )
-    sec.add(_cost_line(main))
-    sec.add(_verification_line(main))
     stat = verdicts.get("statistical") or next(iter(verdicts.values()))
     sec.add(_contributors_table(ctx, stat))
     sec.add(_evidence())
