@@ -131,9 +131,20 @@ font-size: 0.85em; } ul.verdicts { padding-left: 1.2em; margin: 0.3em 0; }
 _NUMERIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
+_GOOD = ("pass", "within", "inside the band", "meets")
+_BAD = ("fail", "exceeds", "outside the band", "FLAG")
+
+
 def _kind(cell: str) -> str:
-    """CSS class of a cell: ``num`` (right-aligned) for numbers and ``n/a``, else ``txt``."""
-    return "num" if cell == "n/a" or _NUMERIC.match(cell.strip()) else "txt"
+    """CSS class of a cell: ``num`` (right-aligned) for numbers and ``n/a``, else ``txt``; a
+    verdict cell also gets ``pass`` or ``fail`` (green / red)."""
+    if cell == "n/a" or _NUMERIC.match(cell.strip()):
+        return "num"
+    if cell.startswith(_BAD):
+        return "txt fail"
+    if cell.startswith(_GOOD):
+        return "txt pass"
+    return "txt"
 
 
 def render_html(doc: Document) -> str:

@@ -247,7 +247,9 @@
   }
 
   function layout() {
-    const lay = { height: 640, margin: { t: 30, l: 60, r: 10, b: 40 }, grid: { rows: 2, columns: 2, pattern: "independent" }, legend: { orientation: "h", y: -0.12 }, hovermode: "x" };
+    const lay = { height: 640, margin: { t: 30, l: 60, r: 10, b: 40 }, grid: { rows: 2, columns: 2, pattern: "independent" }, showlegend: false, hovermode: false };
+    // no plotly legend and no hover layer: they were most of each redraw's time; the legend is
+    // plain HTML above the plot
     PANELS.forEach(([o, title, unit], p) => {
       const ax = p === 0 ? "" : String(p + 1);
       // the time axis never changes: a fixed range spares plotly its autorange on every redraw
@@ -269,7 +271,7 @@
     const t1 = performance.now();
     const tr = traces(r, lims);
     if (!drawn) {
-      Plotly.newPlot("plot", tr, layout(), { responsive: true, displaylogo: false });
+      Plotly.newPlot("plot", tr, layout(), { responsive: true, displayModeBar: false });
       drawn = true;
     } else {
       // only the histories change: new y arrays for the same traces (no layout diff)

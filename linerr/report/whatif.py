@@ -265,6 +265,10 @@ embedded histories ({n_points} instants, float32). <a href="index.html">Back to 
 <span>sigma v_north: <b id="sigma-v_north"></b> ft/s</span>
 <span>sigma v_east: <b id="sigma-v_east"></b> ft/s</span>
 <span class="note">recomputed in <span id="ms"></span> ms</span></div>
+<p class="note"><span style="color:#1f77b4">&#9472;&#9472; one sigma (CEP on the
+horizontal panel)</span> &nbsp; <span style="color:#e76f51">- - deterministic error (signed
+tolerances)</span> &nbsp; <span style="color:#b42318">&middot;&middot;&middot; spec limit</span>
+&nbsp; (drag to zoom, double-click to reset)</p>
 <table><thead><tr><th>limit</th><th>margin</th><th>value / limit</th><th>at [min]</th></tr>
 </thead><tbody id="margins"></tbody></table>
 <div id="plot"></div></div></div>

@@ -164,7 +164,14 @@ def spec_cases(ctx: Context) -> list[tuple[str, str, list[LimitCheck]]]:
             (label, case, check_limits(t, _si_from_report(linear_to_report(b.case(case))), limits))
         )
     sig = linear_to_report(b.covariance.sigma())
-    cases.append(("one sigma, covariance", "sigma", check_limits(t, _si_from_report(sig), limits)))
+    cases.append(
+        (
+            "one sigma (covariance; radial RMS for the horizontal limit: a size, not a reading of "
+            "the spec, whose statistical reading is in the summary)",
+            "sigma",
+            check_limits(t, _si_from_report(sig), limits),
+        )
+    )
     sensors = sorted({n.split(".")[0] for n in b.responses.names if not n.startswith("init.")})
     for sel in sensors:
         h = linear_to_report(b.case(sel))
