@@ -106,15 +106,20 @@ def _sources(budget: Any) -> tuple[list[str], list[int], list[str], list[int]]:
     return det, cols, noise, idx
 
 
-def _groups(sensor_set: Any, names: list[str]) -> list[dict[str, Any]]:
+def _groups(sensor_set: Any, table: Any, names: list[str]) -> list[dict[str, Any]]:
+    """Sliders: one group per dotted prefix, members with their nominal tolerance in data-sheet
+    units (sources outside the sensor set, a given alignment's ``init.*`` errors, in SI)."""
     from linerr.units import to_unit
 
     groups: dict[str, dict[str, Any]] = {}
     for name in names:
         g = name.rsplit(".", 1)[0]
-        src = sensor_set.source(name)
-        unit = src.display_unit or src.si_unit
-        nominal = float(to_unit(src.tolerance, unit)) if unit else float(src.tolerance)
+        if name in sensor_set:
+            src = sensor_set.source(name)
+            unit = src.display_unit or src.si_unit
+            nominal = float(to_unit(src.tolerance, unit)) if unit else float(src.tolerance)
+        else:
+            unit, nominal = "SI", float(table.tolerance[table.index(name)])
         entry = groups.setdefault(g, {"name": g, "members": [], "nominal": [], "unit": unit})
         entry["members"].append(name)
         entry["nominal"].append(nominal)
@@ -218,7 +223,7 @@ def whatif_payload(
             "Vend": V[:, :, -1].tolist(),
             "Cend": C[:, -1].tolist(),
         },
-        "groups": _groups(sensor_set, det + noise),
+        "groups": _groups(sensor_set, r.sources, det + noise),
         "allocated": allocated,
         "limits": _limits(limits),
         "cheb": cep_coefficients().tolist(),
