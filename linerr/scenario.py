@@ -100,6 +100,7 @@ _TOP_LEVEL = (
     "structure",
     "alignment",
     "gravity",
+    "baro",
 )
 
 
@@ -422,6 +423,10 @@ class Scenario:
     gravity_raw : dict
         The optional ``[gravity]`` table (gravity anomaly and deflection of the vertical,
         :mod:`linerr.gravity`); ``{}`` when absent (no disturbance). :meth:`gravity` parses it.
+    baro_raw : dict
+        The optional ``[baro]`` table (errors of the vertical channel's barometric reference,
+        :mod:`linerr.baro`); ``{}`` when absent (the reference is the true altitude).
+        :meth:`baro` parses it.
     source : str
         Where the scenario came from (file path or ``bundled:NAME``).
     sha256 : str
@@ -441,6 +446,7 @@ class Scenario:
     allocation_raw: dict[str, Any] = field(default_factory=dict, repr=False)
     alignment: Alignment = field(default_factory=Alignment)
     gravity_raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    baro_raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     def with_alignment(self, alignment: Alignment | Mapping[str, Any]) -> Scenario:
         """The same scenario with another alignment (for example the thesis both ways).
@@ -500,6 +506,13 @@ class Scenario:
 
         return parse_structure(self.structure_raw, where=f"{self.source}: structure")
 
+    def baro(self) -> Any:
+        """The baro reference's errors (:class:`linerr.baro.BaroErrors`), or None without a
+        ``[baro]`` table."""
+        from linerr.baro import parse_baro
+
+        return parse_baro(self.baro_raw, where=f"{self.source}: baro")
+
     def trajectory(self, *, sensor_rate: float | None = None, duration: float | None = None) -> Any:
         """Generate the scenario's truth trajectory with exact increments.
 
@@ -536,8 +549,9 @@ class Scenario:
     def simulator_options(self) -> dict[str, Any]:
         """Keyword options of :func:`linerr.nav.simulate` and :func:`linerr.nav.monte_carlo` that
         the scenario sets: algorithm, navigation and output rates, vertical channel, and the
-        alignment when it is not ``truth``, and the gravity disturbance (``gravity``, only when
-        the scenario has a ``[gravity]`` table)."""
+        alignment when it is not ``truth``, the gravity disturbance (``gravity``, only when
+        the scenario has a ``[gravity]`` table) and the baro reference's errors (``baro``, only
+        when it has a ``[baro]`` table)."""
         options: dict[str, Any] = {
             "algorithm": self.analysis.algorithm,
             "output_rate": self.analysis.output_rate,
@@ -545,6 +559,9 @@ class Scenario:
         }
         if self.alignment.mode != "truth":
             options["alignment"] = self.alignment
+        baro = self.baro()
+        if baro is not None:
+            options["baro"] = baro
         if self.analysis.algorithm != "exact":
             options["nav_rate"] = self.analysis.nav_rate
         gravity = self.gravity()
@@ -578,6 +595,7 @@ class Scenario:
             vertical=self.vertical(),
             alignment=None if self.alignment.mode == "truth" else self.alignment,
             gravity=self.gravity(),
+            baro=self.baro(),
         )
 
     def simulate(
@@ -735,6 +753,7 @@ def parse_scenario(
         allocation_raw=_table(raw, "allocation", where),
         alignment=parse_alignment(_table(raw, "alignment", where), where),
         gravity_raw=_table(raw, "gravity", where),
+        baro_raw=_table(raw, "baro", where),
     )
     # Validate the delegated sections now, so a bad scenario fails at load time, not mid-run.
     _check_work(scenario, where)
@@ -743,6 +762,7 @@ def parse_scenario(
     if scenario.structure_raw:
         scenario.structure()
     scenario.gravity()
+    scenario.baro()
     _check_allocation(scenario.allocation_raw, where)
     return scenario
 
@@ -770,7 +790,7 @@ def _check_work(scenario: Scenario, where: str) -> None:
             raise ScenarioError(f"{where}: {exc}") from None
 
 
-def replace_sensors_table(text: str, sensors_toml: str) -> str:
+def replace_sensors_table(text: str, sensors_toml: str, table: str = "sensors") -> str:
     """Scenario TOML text with its ``[sensors]`` table (and sub-tables) replaced.
 
     Parameters
@@ -779,6 +799,8 @@ def replace_sensors_table(text: str, sensors_toml: str) -> str:
         A scenario's TOML text.
     sensors_toml : str
         The new ``[sensors]`` table (:func:`linerr.sensors.sensor_set_toml`).
+    table : str, optional
+        The table replaced (default ``"sensors"``; ``"baro"`` for :func:`linerr.baro.baro_toml`).
 
     Returns
     -------
@@ -793,7 +815,7 @@ def replace_sensors_table(text: str, sensors_toml: str) -> str:
         stripped = line.strip()
         if stripped.startswith("["):
             header = stripped.strip("[]").split("]")[0].strip()
-            is_sensors = header == "sensors" or header.startswith("sensors.")
+            is_sensors = header == table or header.startswith(table + ".")
             if is_sensors and not inserted:
                 out.append(sensors_toml.rstrip("\n") + "\n\n")
                 inserted = True

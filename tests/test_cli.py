@@ -47,6 +47,19 @@ def test_scenario_list_and_check() -> None:
     code, out = run("scenario", "check")
     assert code == 0
     assert out.rstrip().endswith("ok")
+    assert "baro       none: the reference altitude is the true altitude" in out
+
+
+def test_scenario_check_shows_the_baro_table(tmp_path: Path) -> None:
+    path = tmp_path / "baro.toml"
+    path.write_text(bundled_scenario_text("thesis") + '\n[baro]\nbias = "30 ft"\nlag = "0.5 s"\n')
+    code, out = run("scenario", "check", str(path))
+    assert code == 0
+    assert "baro       bias 30 ft, scale_factor 0 ppm, reference_altitude 0 ft, lag 0.5 s" in out
+    bad = tmp_path / "bad.toml"
+    bad.write_text(bundled_scenario_text("thesis") + '\n[baro]\nlag = "-1 s"\n')
+    code, out = run("scenario", "check", str(bad))
+    assert_bad_input(code, out, "bad.toml", "baro.lag", ">= 0")
 
 
 def test_bad_scenario_file_is_exit_2_naming_the_key(tmp_path: Path) -> None:

@@ -357,6 +357,18 @@ def test_gravity_table_is_optional_and_parsed() -> None:
     assert "gravity" not in parse_scenario(thesis_raw()).simulator_options()
 
 
+def test_baro_table_parsed_and_used() -> None:
+    raw = with_change("baro", {"bias": "30 ft", "scale_factor": "0.1 %", "lag": "0.2 s"})
+    sc = parse_scenario(raw, source="baro.toml")
+    b = sc.baro()
+    assert b.bias == pytest.approx(30 * FT)
+    assert b.scale_factor == pytest.approx(1e-3)
+    assert b.lag == 0.2
+    assert sc.simulator_options()["baro"] == b
+    assert load_scenario("thesis").baro() is None
+    assert "baro" not in load_scenario("thesis").simulator_options()
+
+
 @pytest.mark.parametrize(
     ("table", "match"),
     [
@@ -371,3 +383,29 @@ def test_bad_gravity_table_fails_at_load(table: dict[str, Any], match: str) -> N
     raw["gravity"] = table
     with pytest.raises(LinerrError, match=match):
         parse_scenario(raw, source="my.toml")
+
+
+@pytest.mark.parametrize(
+    ("table", "match"),
+    [
+        ({"bias": 30}, r"baro\.toml: baro\.bias = 30 is not allowed; give a number with its unit"),
+        ({"lag": "-0.5 s"}, r"baro\.toml: baro\.lag = \"-0\.5 s\" is not allowed; it must be >= 0"),
+        ({"lag": "0.5 ft"}, r"baro\.toml: baro\.lag"),
+        ({"drift": "1 m"}, r"baro\.toml: baro\.drift: unknown key"),
+    ],
+)
+def test_bad_baro_table_fails_at_load_time(table: dict[str, Any], match: str) -> None:
+    with pytest.raises(LinerrError, match=match):
+        parse_scenario(with_change("baro", table), source="baro.toml")
+
+
+def test_expand_replaces_the_baro_table() -> None:
+    from linerr.baro import BaroErrors, baro_toml, parse_baro
+    from linerr.scenario import replace_sensors_table
+
+    text = bundled_scenario_text("thesis") + '\n[baro]\nbias = "30 ft"\n'
+    out = replace_sensors_table(text, baro_toml(BaroErrors(bias=30 * FT)), table="baro")
+    raw = tomllib.loads(out)
+    assert set(raw["baro"]) == {"bias", "scale_factor", "reference_altitude", "lag", "noise"}
+    assert parse_baro(raw["baro"]).bias == pytest.approx(30 * FT, rel=1e-6)
+    assert raw["sensors"] == thesis_raw()["sensors"]

@@ -78,7 +78,9 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
     for c, name in enumerate(r.names):
         i = r.sources.index(name)
         tol = float(r.sources.tolerance[i])
-        if r.sources.kinds[i] == "init" or tol <= 0.0:
+        # initial conditions are not bought; the baro reference's terms act on the vertical
+        # channel only (docs/allocation.md): neither is a decision variable
+        if r.sources.kinds[i] == "init" or r.sources.sensors[i] == "baro" or tol <= 0.0:
             continue
         cols.append(c)
         names.append(name)

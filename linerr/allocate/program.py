@@ -27,8 +27,11 @@ Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 SOLVER_FALLBACKS = ("CLARABEL", "SCS", "ECOS")
+# 1e-8: ten times tighter than the row check below, which verifies every answer independently;
+# at 1e-9 CLARABEL fails (or reports optimal_inaccurate) on the thesis worst-case program since
+# the gyro quantization carries its propagated (Schuler) variance, for the same cost to 2e-7
 SOLVER_OPTIONS: dict[str, dict[str, float]] = {
-    "CLARABEL": {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
+    "CLARABEL": {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8},
 }
 ROW_TOLERANCE = 1e-7  # a row counts as violated above 1 + this (normalised, relative to its bound)
 SOLVER_SLACK = 1e-6  # an active row above 1 + this is reported as the solver's inaccuracy

@@ -42,7 +42,7 @@ def scenario_list() -> None:
     "--expand",
     is_flag=True,
     help="Replace the [sensors] table by the full sensor spec: every term and axis in data-sheet "
-    "units, with its reference and signs.",
+    "units, with its reference and signs (and a [baro] table by every key with its unit).",
 )
 @handle_errors
 def scenario_show(name: str, expand: bool) -> None:
@@ -60,7 +60,13 @@ def scenario_show(name: str, expand: bool) -> None:
         from linerr.scenario import replace_sensors_table
         from linerr.sensors import sensor_set_toml
 
-        text = replace_sensors_table(text, sensor_set_toml(load_scenario(name).sensors()))
+        sc = load_scenario(name)
+        text = replace_sensors_table(text, sensor_set_toml(sc.sensors()))
+        baro = sc.baro()
+        if baro is not None:
+            from linerr.baro import baro_toml
+
+            text = replace_sensors_table(text, baro_toml(baro), table="baro")
     click.echo(text, nl=False)
 
 
@@ -91,6 +97,9 @@ def scenario_check(scenario: str | None) -> None:
         + ("profile" if a.duration is None else f"{a.duration:g} s")
     )
     echo(f"alignment  {sc.alignment.describe()}")
+    from linerr.baro import describe_baro
+
+    echo(f"baro       {describe_baro(sc.baro())}")
     echo(f"limits     {len(sc.limits)}")
     gravity = sc.gravity()
     if gravity is not None:

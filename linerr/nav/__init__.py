@@ -4,12 +4,14 @@ Public API: :func:`simulate` (one run), :func:`monte_carlo` (many random runs on
 the Monte Carlo engine that :mod:`linerr.scaleout` and the validation build on (:func:`make_job`,
 :func:`run_chunk`, :func:`run_seed`, :class:`MonteCarloJob`, :class:`MonteCarloChunk`,
 :class:`LightTrajectory`), the result objects :class:`SimulationResult` and
-:class:`MonteCarloResult`, :class:`BaroErrors`, and the stationary alignment
-(:func:`align_stationary`, :func:`aligned_attitude`, docs/alignment.md).
+:class:`MonteCarloResult`, and the stationary alignment (:func:`align_stationary`,
+:func:`aligned_attitude`, docs/alignment.md). The baro reference's errors (``baro=`` of
+:func:`simulate`) are :class:`linerr.baro.BaroErrors` (also importable from here, as before).
 """
 
 from __future__ import annotations
 
+from linerr.baro import BaroErrors as BaroErrors  # documented in linerr.baro
 from linerr.nav.align import align_stationary, aligned_attitude
 from linerr.nav.montecarlo import (
     DEFAULT_WORKERS,
@@ -33,7 +35,6 @@ from linerr.nav.simulate import (
     DEFAULT_NAV_RATE,
     DEFAULT_VERTICAL_TIME_CONSTANT,
     EXACT_SENSOR_RATE,
-    BaroErrors,
     default_vertical,
     resolve_selection,
     simulate,
@@ -48,7 +49,6 @@ __all__ = [
     "EXACT_SENSOR_RATE",
     "OUTPUT_NAMES",
     "SI_UNITS",
-    "BaroErrors",
     "LightTrajectory",
     "MonteCarloChunk",
     "MonteCarloJob",

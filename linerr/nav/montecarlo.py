@@ -129,6 +129,8 @@ class MonteCarloJob:
     vertical : VerticalChannel
         Resolved vertical-channel gains.
     baro : BaroErrors or None
+        Baro reference errors; every run draws the bias and scale factor N(0, value^2)
+        (:meth:`linerr.baro.BaroErrors.random`) and keeps the lag and noise.
     sources : tuple of str
         The selected source names (empty for ideal sensors).
     only, scale
@@ -300,6 +302,9 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
         sig = job.alignment.init_tolerances()
         normals = rng.standard_normal(len(sig))
         initial = {k: v * float(z) for (k, v), z in zip(sig.items(), normals, strict=True)}
+    # the baro bias and scale factor are random constants too (drawn after the sensor terms and
+    # the alignment's initial errors)
+    baro = None if job.baro is None else job.baro.random(rng)
     res = simulate(
         job.trajectory,
         job.sensors,
@@ -309,7 +314,7 @@ def _one_run(job: MonteCarloJob, run: int, out: FloatArray) -> None:
         output_rate=job.output_rate,
         nav_rate=job.nav_rate,
         vertical=job.vertical,
-        baro=job.baro,
+        baro=baro,
         alignment=job.alignment,
         initial=initial,
         gravity=job.gravity,

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,6 +27,7 @@ from linerr.attitude import (
     rotvec_from_quat,
     wrap_angle,
 )
+from linerr.baro import BaroErrors, corrupted_reference
 from linerr.earth import EarthModel
 from linerr.errors import LinerrError
 from linerr.frames import C_e_c as frames_C_e_c
@@ -138,30 +138,6 @@ def apply_initial_errors(
     lat_new = lat + e["init.position.north"] / (float(R_N) + alt)
     lon_new = lon + e["init.position.east"] / ((float(R_E) + alt) * math.cos(lat))
     return q_nb, vel, lat_new, lon_new, alt + e["init.position.alt"]
-
-
-@dataclass(frozen=True)
-class BaroErrors:
-    """Reference-altitude (barometric) errors.
-
-    Attributes
-    ----------
-    bias : float
-        Constant altitude error, m.
-    noise : float
-        White noise, 1 sigma per navigation epoch, m (needs a random generator).
-    """
-
-    bias: float = 0.0
-    noise: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("bias", "noise"):
-            v = getattr(self, name)
-            if not math.isfinite(v):
-                raise LinerrError(f"baro.{name} = {v!r} m is not allowed; it must be finite")
-        if self.noise < 0.0:
-            raise LinerrError(f"baro.noise = {self.noise!r} m is not allowed; it must be >= 0")
 
 
 def default_vertical(
@@ -427,7 +403,8 @@ def simulate(
     mode : {"deterministic", "random"}
         Constant terms at their tolerance (deterministic) or drawn (random).
     baro : BaroErrors, optional
-        Reference-altitude bias and noise (m); default none.
+        Errors of the reference altitude (:mod:`linerr.baro`: bias, scale factor with altitude,
+        first-order lag, white noise); default none (the reference is the true altitude).
     structure : StructuralModel or SensorIncrements, optional
         Structural bending sensed by the instruments (``linerr.structure``): anything with
         ``sensed_increments(trajectory) -> (delta_theta, delta_v)``. The bending is added to the
@@ -510,7 +487,8 @@ def simulate(
     nav_idx = np.arange(n_nav + 1) * steps_per_nav
     h_ref = np.array(trajectory.alt, dtype=float)[nav_idx]
     if baro is not None:
-        h_ref = h_ref + baro.bias
+        climb0 = -float(np.asarray(trajectory.vel_n, dtype=float)[0, 2])
+        h_ref = corrupted_reference(h_ref, climb0, steps_per_nav * dt, baro)
         if baro.noise > 0.0:
             if gen is None:
                 raise LinerrError("baro.noise > 0 needs rng= (a numpy Generator or a seed)")

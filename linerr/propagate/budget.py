@@ -309,6 +309,7 @@ def error_budget(
     inputs: Any | None = None,
     alignment: Any = None,
     gravity: Any | None = None,
+    baro: Any | None = None,
 ) -> ErrorBudget:
     """Responses of every output to every source, covariance and budget along a trajectory.
 
@@ -332,6 +333,9 @@ def error_budget(
         tolerances (``init_tolerances`` entries take precedence). Default: start at truth.
     gravity : GravityDisturbance, optional
         Gravity anomaly and deflection of the vertical (:mod:`linerr.gravity`); default none.
+    baro : linerr.baro.BaroErrors, optional
+        Errors of the vertical channel's baro reference (bias, scale factor, lag): sources
+        ``baro.bias.alt``, ``baro.scale_factor.alt``, ``baro.lag.alt`` (default none).
 
     Returns
     -------
@@ -367,12 +371,15 @@ def error_budget(
         from linerr.gravity import gravity_inputs
 
         grav = gravity_inputs(trajectory, gravity)
+    from linerr.propagate.baro import baro_inputs
+
     responses = propagate(
         model,
         inputs,
         init_tolerances=init_tolerances,
         initial_state=initial_states(model, amap) or None,
         gravity=grav,
+        baro=baro_inputs(trajectory, model, baro),
     )
     covariance = propagate_covariance_budget(model, inputs, responses, grav)
     if amap is not None:

@@ -8,11 +8,11 @@ walks) are propagated as ``P_{k+1} = Phi_k P_k Phi_k^T + Q_k`` with the discrete
 ``Q_k = Q0_k + F_k Q1_k + Q1_k F_k^T + F_k Q2_k F_k^T`` from the zeroth / first / second time
 moments of the per-sample increment variances rotated into c at the sensor rate (the second-moment
 term makes ``Q_k`` a sum of positive semidefinite terms, so ``P`` stays PSD; the result is checked
-by :func:`linerr.health.check_covariance`). Quantization with remainder carry is a
-bounded, non-accumulating attitude (gyro) or velocity (accelerometer) error of variance
-``w^2 / 12`` per axis (uniform over one pulse), added at each instant without propagation (its
-downstream effect is second order in the sample interval). First-order Gauss-Markov sources (bias
-instability, gravity disturbance) each carry one shaping state in their own augmented system
+by :func:`linerr.health.check_covariance`). Quantization with remainder carry
+(:mod:`linerr.propagate.quantization`) is a bounded, non-accumulating attitude (gyro) or velocity
+(accelerometer) error of the accumulated output from a random start, propagated exactly through
+the Fourier modes of its sawtooth. First-order Gauss-Markov sources (bias instability, gravity
+disturbance) each carry one shaping state in their own augmented system
 (:mod:`linerr.propagate.markov`). The budget is the per-source split of the output variances;
 sources are independent, so the variances add.
 """
@@ -32,6 +32,7 @@ from linerr.health import check_covariance
 from linerr.propagate._kernels import covariance_moments, propagate_covariance
 from linerr.propagate.cep import cep_circular_approx, cep_from_covariance
 from linerr.propagate.markov import markov_contributions
+from linerr.propagate.quantization import quantization_covariances
 from linerr.propagate.responses import Responses
 
 __all__ = ["Covariance", "propagate_covariance_budget"]
@@ -77,8 +78,7 @@ class Covariance:
         source.
     white_names : tuple of str
     quant_state : ndarray, shape (n_quant, K+1, 3)
-        Square-root factor ``u`` of each quantization source's (instantaneous) covariance
-        ``u u^T`` in the attitude (gyro) or velocity (accelerometer) block.
+        Zero: kept for compatibility (the instantaneous part is in :attr:`quant_propagated`).
     quant_names : tuple of str
     responses : Responses
         The deterministic responses.
@@ -87,6 +87,9 @@ class Covariance:
         (:func:`linerr.propagate.alignment.add_alignment_residuals`; its state covariance is
         ``x x^T``, already included in :attr:`noise_variance`); empty without an alignment.
     align_names : tuple of str
+    quant_propagated : ndarray, shape (n_quant, K+1, 11, 11)
+        State covariance of each quantization source
+        (:func:`linerr.propagate.quantization.quantization_covariance`).
     """
 
     time: FloatArray
@@ -102,10 +105,13 @@ class Covariance:
     responses: Responses
     align_state: FloatArray = field(default_factory=lambda: np.zeros((0, 0, N_STATES)))
     align_names: tuple[str, ...] = ()
+    quant_propagated: FloatArray = field(
+        default_factory=lambda: np.zeros((0, 0, N_STATES, N_STATES))
+    )
 
     def __post_init__(self) -> None:
         fields = ("time", "sigma2", "noise_variance", "noise_cross", "white_state", "quant_state")
-        for a in (*fields, "align_state"):
+        for a in (*fields, "align_state", "quant_propagated"):
             object.__setattr__(self, a, _readonly(getattr(self, a)))
 
     def _mask(self, only: Any) -> FloatArray:
@@ -218,6 +224,8 @@ class Covariance:
                 r0 = 0 if r.sources.sensors[s] == "gyro" else 3
                 u = self.quant_state[i, time_index]
                 P[r0 : r0 + 3, r0 : r0 + 3] += np.outer(u, u)
+                if len(self.quant_propagated):
+                    P = P + self.quant_propagated[i, time_index]
         for i, n in enumerate(self.align_names):
             if n in chosen:
                 x = self.align_state[i, time_index]
@@ -294,15 +302,26 @@ def propagate_covariance_budget(
         noise_var[nw + i] = contribution.variance
         noise_cross[nw + i] = contribution.cross
     nw += len(markov)
-    for i, name in enumerate(quant_names):
-        s = table.index(name)
-        w2 = table.tolerance[s] ** 2 / 12.0
-        col = model.C_c_b[:, :, table.axes[s]]
-        r0 = 0 if table.sensors[s] == "gyro" else 3
-        quant[i] = np.sqrt(w2) * col
-        u = np.einsum("koj,kj->ko", model.H[:, :, r0 : r0 + 3], col)
-        noise_var[nw + i] = w2 * u**2
-        noise_cross[nw + i] = w2 * u[:, _N] * u[:, _E]
+    propagated = np.zeros((len(quant_names), K1, N_STATES, N_STATES))
+    qidx = [table.index(n) for n in quant_names]
+    pulses = getattr(inputs, "quantization_pulses", None)
+    rows = None
+    if inputs is not None and pulses is not None and len(pulses):
+        rows = [pulses[inputs.quantization_names.index(n)] for n in quant_names]
+    results = quantization_covariances(
+        model,
+        [table.sensors[s] for s in qidx],
+        [table.axes[s] for s in qidx],
+        [float(table.tolerance[s]) for s in qidx],
+        _N,
+        _E,
+        rows,
+    )
+    for i, (P, var_out, cross_out) in enumerate(results):
+        check_covariance(P, f"covariance of quantization source {quant_names[i]!r}", model.time)
+        propagated[i] = P
+        noise_var[nw + i] = var_out
+        noise_cross[nw + i] = cross_out
     return Covariance(
         time=model.time,
         names=table.names,
@@ -315,4 +334,5 @@ def propagate_covariance_budget(
         quant_state=quant,
         quant_names=quant_names,
         responses=responses,
+        quant_propagated=propagated,
     )

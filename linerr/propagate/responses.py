@@ -49,6 +49,7 @@ def build_source_table(
     inputs: Any | None,
     init_tolerances: Mapping[str, float] | None = None,
     gravity: Any | None = None,
+    baro: Any | None = None,
 ) -> SourceTable:
     """All sources of an analysis from the sensors' :class:`~linerr.sensors.ErrorInputs`.
 
@@ -62,12 +63,14 @@ def build_source_table(
     gravity : GravityInputs, optional
         :func:`linerr.gravity.gravity_inputs`: the gravity-disturbance sources (Gauss-Markov,
         sensor ``"gravity"``, axis = NED component).
+    baro : BaroInputs, optional
+        The baro reference's sources (:func:`linerr.propagate.baro.baro_inputs`).
 
     Returns
     -------
     SourceTable
-        Constant and lag terms, then the nine ``init.*`` sources, then white-noise,
-        Gauss-Markov (bias instability, then gravity) and quantization terms.
+        Constant and lag terms, then the nine ``init.*`` sources, then the ``baro.*`` terms,
+        then white-noise, Gauss-Markov (bias instability, then gravity) and quantization terms.
     """
     names: list[str] = []
     kinds: list[str] = []
@@ -91,6 +94,14 @@ def build_source_table(
         axes.append(-1)
         tol.append(float(init_tol[i]))
         sign.append(1.0)
+    if baro is not None:
+        for i, n in enumerate(baro.names):
+            names.append(n)
+            kinds.append(baro.kinds[i])
+            sensors.append("baro")
+            axes.append(-1)
+            tol.append(float(baro.tolerance[i]))
+            sign.append(float(baro.sign[i]))
     if inputs is not None:
         dt = float(inputs.dt)
         for i, n in enumerate(inputs.noise_names):
@@ -300,6 +311,7 @@ def propagate(
     sources: SourceTable | None = None,
     initial_state: Mapping[str, FloatArray] | None = None,
     gravity: Any | None = None,
+    baro: Any | None = None,
 ) -> Responses:
     """Propagate the response of every output to every deterministic source.
 
@@ -320,6 +332,9 @@ def propagate(
     gravity : GravityInputs, optional
         Gravity-disturbance sources for the table (no deterministic response: they are
         Gauss-Markov, see :mod:`linerr.propagate.markov`).
+    baro : BaroInputs, optional
+        The baro reference's sources (:func:`linerr.propagate.baro.baro_inputs`); their
+        responses enter through the vertical loop (:func:`linerr.propagate.baro.baro_responses`).
 
     Returns
     -------
@@ -330,7 +345,9 @@ def propagate(
     LinerrError
         When the inputs are shorter than the model or at another sensor rate.
     """
-    table = build_source_table(inputs, init_tolerances, gravity) if sources is None else sources
+    table = (
+        build_source_table(inputs, init_tolerances, gravity, baro) if sources is None else sources
+    )
     det = table.deterministic
     names = tuple(table.names[i] for i in det)
     S = len(names)
@@ -371,6 +388,13 @@ def propagate(
             raise LinerrError(f"initial_state: {n!r} is not a deterministic source")
         X0[:, names.index(n)] += np.asarray(x0, dtype=float)
     X, Y = propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
+    if baro is not None and baro.names:
+        from linerr.propagate.baro import baro_responses
+
+        cols = [names.index(n) for n in baro.names]
+        Xb = baro_responses(model, baro)
+        X[:, :, cols] += Xb
+        Y[:, :, cols] += np.einsum("koi,kis->kos", model.H, Xb)
     check_finite(X, "state responses X", model.time)
     value = np.array([table.sign[i] * table.tolerance[i] for i in det])
     return Responses(model.time, table, names, X, Y, value)

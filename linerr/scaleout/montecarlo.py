@@ -424,7 +424,9 @@ def monte_carlo(
             "vertical": None if vertical is None else [vertical.k1, vertical.k2, vertical.k3],
             "only": only if only is None or isinstance(only, str) else list(only),
             "scale": dict(scale) if isinstance(scale, Mapping) else scale,
-            "baro": None if baro is None else [baro.bias, baro.noise],
+            "baro": None
+            if baro is None
+            else [baro.bias, baro.noise, baro.scale_factor, baro.reference_altitude, baro.lag],
             **({} if gravity is None else {"gravity": repr(gravity)}),
         }
         if alignment is not None and alignment.mode != "truth":

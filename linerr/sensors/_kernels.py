@@ -3,7 +3,8 @@
 The chains are those documented in :mod:`linerr.sensors.corrupt`; every array is float64, rows
 are samples, and a zero coefficient means the term is off. ``noise`` is ``(N, 3)`` standard
 normals or an empty ``(0, 3)`` array; ``wdot`` and ``markov`` (the Gauss-Markov bias of every
-sample, SI rate, added to the constant bias) likewise.
+sample, SI rate, added to the constant bias) likewise. ``rem0`` is the quantizer's initial
+remainder per axis (a fraction of a pulse in ``[0, 1)``).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ def gyro_kernel(
     arw,
     noise,
     weight,
+    rem0,
     sf,
     markov,
 ):  # pragma: no cover - compiled
@@ -42,7 +44,7 @@ def gyro_kernel(
     rate = np.zeros(3)
     x_prev = np.zeros(3)
     z_prev = np.zeros(3)
-    rem = np.zeros(3)
+    rem = rem0.copy()
     sqdt = math.sqrt(dt)
     has_noise = noise.shape[0] == n
     has_wdot = wdot.shape[0] == n
@@ -87,7 +89,7 @@ def gyro_kernel(
 
 @njit(cache=True, nogil=True)
 def accel_kernel(
-    dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, sf, markov
+    dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, rem0, sf, markov
 ):  # pragma: no cover - compiled
     n = dv.shape[0]
     out = np.empty_like(dv)
@@ -96,7 +98,7 @@ def accel_kernel(
     acc = np.zeros(3)
     x_prev = np.zeros(3)
     z_prev = np.zeros(3)
-    rem = np.zeros(3)
+    rem = rem0.copy()
     sqdt = math.sqrt(dt)
     has_noise = noise.shape[0] == n
     has_markov = markov.shape[0] == n

@@ -28,9 +28,15 @@ Here ``a = dv / dt`` and ``w = dtheta / dt`` are the interval means of the *true
 rate (what the gyro's g-sensitive rotor feels), ``wdot`` their central difference
 (``numpy.gradient``). Quantization is floor based with the fractional remainder carried to the
 next sample, as the thesis describes: ``r += p_k; pulses_k = floor(r); r -= pulses_k`` (``p_k`` the
-pre-quantization pulses, ``r`` starts at 0). That equals ``floor(S_k) - floor(S_{k-1})`` with
-``S_k`` the running sum of the ``p``, so the accumulated output stays within ``(-1, 0]`` pulse of
-the unquantized one; the carried remainder stays in ``[0, 1)``, so long runs lose no precision.
+pre-quantization pulses). ``r`` starts at the draw's phase ``u`` (:meth:`Draw.phase`: uniform on
+``[0, 1)`` in a random draw, ``1/2`` otherwise), so the accumulated output is
+``floor(u + S_k) - floor(u)`` with ``S_k`` the running sum of the ``p``: its error
+``floor(u + S_k) - S_k`` lies in ``(u - 1, u]`` pulse and is not accumulated (the quantization
+of the integrated signal, not a white noise on the rate). With ``u = 1/2`` that is rounding
+(error in ``[-1/2, 1/2)``, no mean offset); with ``u`` uniform the error is zero-mean over the
+draws at every instant. A start at ``u = 0`` (the thesis's reading) leaves a ``-1/2`` pulse mean
+error, a tilt that drives a Schuler error (+64 m north on the thesis mission for the gyros). The
+carried remainder stays in ``[0, 1)``, so long runs lose no precision.
 The bias instability ``g_i,k`` is a stationary first-order Gauss-Markov sequence per axis
 (:func:`linerr.sensors.markov.markov_samples`): ``g_0 ~ N(0, sigma^2)``,
 ``g_{k+1} = beta g_k + sigma sqrt(1 - beta^2) n_k``, ``beta = exp(-dt/tau)``, the exact
@@ -54,7 +60,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from linerr.errors import LinerrError
 from linerr.sensors._kernels import accel_kernel, gyro_kernel
-from linerr.sensors.draw import Draw
+from linerr.sensors.draw import CENTRED_PHASE, Draw
 from linerr.sensors.markov import markov_samples
 from linerr.sensors.spec import SensorSet
 
@@ -90,6 +96,8 @@ class _Coefficients:
     g_gm_tau: Array
     a_gm: Array
     a_gm_tau: Array
+    g_q0: Array
+    a_q0: Array
 
 
 _VECTOR_FIELDS = {
@@ -129,6 +137,15 @@ def compile_draw(sensor_set: SensorSet, draw: Draw) -> _Coefficients:
     vec["a_limit"] = np.full(3, np.inf)
     vec["g_gm_tau"] = np.ones(3)
     vec["a_gm_tau"] = np.ones(3)
+    vec["g_q0"] = np.full(3, CENTRED_PHASE)
+    vec["a_q0"] = np.full(3, CENTRED_PHASE)
+    for name, phase in draw.phases.items():
+        if name not in draw.values or sensor_set.source(name).kind != "quantization":
+            raise LinerrError(
+                f"draw.phases.{name}: a phase belongs to a quantization source that is on"
+            )
+        src = sensor_set.source(name)
+        vec["g_q0" if src.sensor == "gyro" else "a_q0"][src.axis] = phase
     mat = {f: np.zeros((3, 3)) for f in _MATRIX_FIELDS.values()}
     nonnegative = ("quantization", "lag", "limit", "white_noise", "gauss_markov")
     for name, value in draw.values.items():
@@ -241,6 +258,7 @@ def gyro_chain(
         c.g_arw,
         noise,
         c.g_w,
+        c.g_q0,
         c.g_sf,
         markov,
     )
@@ -265,6 +283,7 @@ def accel_chain(dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator
         c.a_nl,
         c.a_cc,
         c.a_w,
+        c.a_q0,
         c.a_sf,
         markov,
     )
@@ -312,8 +331,8 @@ def corrupt_increments(
 
     Notes
     -----
-    The exact chain and order are in the module docstring; the quantization state starts with a
-    zero remainder and the lags start in steady state.
+    The exact chain and order are in the module docstring; each quantizer starts from the draw's
+    phase (:meth:`Draw.phase`) and the lags start in steady state.
     """
     dth, dv = check_inputs(delta_theta, delta_v, dt)
     coeffs = compile_draw(sensor_set, draw)

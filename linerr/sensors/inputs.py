@@ -77,8 +77,8 @@ class ErrorInputs:
         at the tolerance (``N^2 dt``: rad^2 or (m/s)^2).
     quantization_names, quantization_sensor, quantization_axis, quantization_weight
         Quantization sources and their pulse weights (rad or m/s). With remainder carry the
-        accumulated-output error stays in ``[-w, 0)`` (floor quantization): mean ``-w/2``,
-        variance ``w^2/12``, not a random walk.
+        accumulated-output error stays within one pulse (``(u - 1, u]`` pulse from the start
+        phase ``u``), not a random walk (:mod:`linerr.propagate.quantization`).
     limit_exceeded : mapping of str to int
         Limit source -> number of samples whose truth exceeds the limit (where the first-order
         inputs do not describe the clipped sensor).
@@ -86,6 +86,11 @@ class ErrorInputs:
         Gauss-Markov (bias-instability) sources: name, sensor, axis, one sigma (SI rate: rad/s
         or m/s^2) and correlation time (s). Their per-unit effect on the output increments is
         the bias's, ``dt`` per unit of the instantaneous value.
+    quantization_pulses : ndarray, shape (n_quant, N)
+        Accumulated true signal of each quantization source's axis after every sample, in its
+        pulses (``cumsum(dtheta_i) / w`` or ``cumsum(dv_i) / w``): the phase of the quantizer's
+        sawtooth error. Empty (0, 0) when not known (the covariance then uses the approximate
+        model).
     """
 
     dt: float
@@ -109,6 +114,7 @@ class ErrorInputs:
     markov_axis: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
     markov_sigma: Array = field(default_factory=lambda: np.zeros(0))
     markov_time: Array = field(default_factory=lambda: np.zeros(0))
+    quantization_pulses: Array = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def n_samples(self) -> int:
@@ -298,4 +304,14 @@ def error_inputs(
         markov_axis=_readonly(np.array([s.axis for s in markov], dtype=np.intp)),
         markov_sigma=_readonly(np.array([s.tolerance for s in markov], dtype=float)),
         markov_time=_readonly(np.array([s.correlation_time for s in markov], dtype=float)),
+        quantization_pulses=_readonly(_pulses(quant, dth, dv)),
     )
+
+
+def _pulses(quant: list[SourceSpec], dth: Array, dv: Array) -> Array:
+    """Accumulated true signal of each quantization source's axis, in pulses (n_quant, N)."""
+    out = np.zeros((len(quant), len(dth)))
+    for i, s in enumerate(quant):
+        x = dth[:, s.axis] if s.sensor == "gyro" else dv[:, s.axis]
+        out[i] = np.cumsum(x) / s.tolerance if s.tolerance > 0.0 else 0.0
+    return out

@@ -205,6 +205,7 @@ def structural_inputs(
         markov_axis=base.markov_axis,
         markov_sigma=base.markov_sigma,
         markov_time=base.markov_time,
+        quantization_pulses=base.quantization_pulses,
     )
 
 

@@ -1,11 +1,11 @@
 """The linear-versus-nonlinear case list of any scenario, and running one case.
 
 Cases (for every deterministic sensor term of the scenario's set, i.e. kinds ``constant`` and
-``lag``):
+``lag``, and every baro reference term of its ``[baro]`` table, :mod:`linerr.baro`):
 
 * ``source``: each term alone at its tolerance (``sign * tolerance``);
-* ``group``: the thesis's groups ``gyro``, ``accel``, ``all`` and each term group
-  (``gyro.bias``, ``accel.misalignment``, ...) at tolerance;
+* ``group``: the thesis's groups ``gyro``, ``accel`` (and ``baro``), ``all`` and each term group
+  (``gyro.bias``, ``accel.misalignment``, ``baro.lag``, ...) at tolerance;
 * ``group_50``: each of those groups with every term at 50 %;
 * ``source_10x``: each term alone at 10 x its tolerance, to show where linearity starts to fail
   (reported, not held to the bar).
@@ -128,7 +128,7 @@ def deterministic_sources(sensor_set: Any) -> tuple[str, ...]:
 
 def _groups(names: Sequence[str]) -> list[str]:
     out: list[str] = []
-    for sensor in ("gyro", "accel"):
+    for sensor in ("gyro", "accel", "baro"):
         if any(n.startswith(sensor + ".") for n in names):
             out.append(sensor)
     if names:
@@ -147,15 +147,21 @@ def _select(names: Sequence[str], prefix: str) -> tuple[str, ...]:
 
 
 def build_cases(
-    sensor_set: Any, *, include_10x: bool = True, include_50: bool = True
+    sensor_set: Any,
+    *,
+    include_10x: bool = True,
+    include_50: bool = True,
+    baro: Any = None,
 ) -> list[Case]:
-    """The case list of a sensor set.
+    """The case list of a sensor set (and baro reference errors).
 
     Parameters
     ----------
     sensor_set : SensorSet or None
     include_10x, include_50 : bool
         Include the ``source_10x`` and ``group_50`` cases.
+    baro : linerr.baro.BaroErrors, optional
+        Baro reference errors; each term that is on is a source of its own.
 
     Returns
     -------
@@ -163,6 +169,8 @@ def build_cases(
         Sources, groups, groups at 50 %, sources at 10 x (in that order).
     """
     names = deterministic_sources(sensor_set)
+    if baro is not None:
+        names = names + tuple(baro.tolerances)
     cases = [Case(n, "source", n, (n,), 1.0) for n in names]
     groups = _groups(names)
     cases += [Case(g, "group", g, _select(names, g), 1.0) for g in groups]
@@ -241,6 +249,7 @@ def run_case(
     *,
     sim_options: Mapping[str, Any] | None = None,
     keep_histories: bool = False,
+    baro: Any = None,
 ) -> tuple[list[CaseResult], dict[str, tuple[FloatArray, FloatArray]] | None]:
     """Run one case through the simulator and compare it with the linear responses.
 
@@ -259,6 +268,9 @@ def run_case(
         Keyword arguments of :func:`linerr.nav.simulate` (algorithm, rates, vertical).
     keep_histories : bool
         Also return output -> (linear, nonlinear) histories.
+    baro : linerr.baro.BaroErrors, optional
+        The scenario's baro reference errors: the case's ``baro.*`` terms are switched on in
+        the run (at the case's scale), the others off.
 
     Returns
     -------
@@ -270,7 +282,14 @@ def run_case(
 
     opts = dict(sim_options or {})
     scale = None if case.scale == 1.0 else float(case.scale)
-    res = simulate(trajectory, sensor_set, only=list(case.names), scale=scale, **opts)
+    sensor_names = [n for n in case.names if not n.startswith("baro.")]
+    baro_names = [n for n in case.names if n.startswith("baro.")]
+    if baro_names:
+        opts["baro"] = baro.subset(baro_names, case.scale)
+    if sensor_names:
+        res = simulate(trajectory, sensor_set, only=sensor_names, scale=scale, **opts)
+    else:
+        res = simulate(trajectory, None, **opts)
     nl = difference(nonlinear_outputs(res), ideal)
     n = len(res.time_s)
     lin = linear_outputs(responses, case.names, case.scale, n)

@@ -166,8 +166,20 @@ def mc_histories(mc: Any) -> dict[str, FloatArray]:
 
 
 def linear_sigmas(covariance: Any, n: int) -> dict[str, FloatArray]:
-    """Linear one-sigma histories (all sources) with lat / lon as ground distance (m)."""
-    sig = covariance.sigma()
+    """Linear one-sigma histories with lat / lon as ground distance (m).
+
+    Every source except the lags: a lag time constant is a nominal parameter, the same in
+    every Monte Carlo run (:func:`linerr.sensors.make_draw`, :meth:`linerr.baro.BaroErrors.random`),
+    so its response is part of the runs' common mean, which the sample deviation removes.
+    """
+    table = getattr(getattr(covariance, "responses", None), "sources", None)
+    keep = (
+        []
+        if table is None
+        else [n for n, k in zip(table.names, table.kinds, strict=True) if k != "lag"]
+    )
+    whole = table is None or len(keep) == table.size
+    sig = covariance.sigma() if whole else covariance.sigma(keep)
     out = {o: np.asarray(sig[o], dtype=float)[:n] for o in MC_OUTPUTS}
     out["lat"] = np.asarray(sig["north"], dtype=float)[:n]
     out["lon"] = np.asarray(sig["east"], dtype=float)[:n]

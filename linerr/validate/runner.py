@@ -408,6 +408,7 @@ def run_validation(
     earth = sc.earth()
     ss = sc.sensors()
     gravity = sc.gravity()  # random: in the covariance and the Monte Carlo, not the NRMS cases
+    baro = sc.baro()
     vertical = VerticalChannel.from_time_constant(
         a.vertical_time_constant, float(earth.schuler_frequency(0.0, 0.0))
     )
@@ -427,7 +428,7 @@ def run_validation(
         if d is not None and not (np.isfinite(d) and d > 0):
             raise LinerrError(f"durations: {d!r} s is not allowed; give positive lengths in s")
     use_thesis = (sc.name == "thesis") if thesis is None else bool(thesis)
-    cases = build_cases(ss, include_10x=include_10x)
+    cases = build_cases(ss, include_10x=include_10x, baro=baro)
     n_mc = len(seeds) if n_runs else 0
     total = len(durs) * (2 + len(cases)) + n_mc + int(analytic) + int(use_thesis) + int(structure)
     done = 0
@@ -460,6 +461,7 @@ def run_validation(
                 vertical=vertical,
                 alignment=align,
                 gravity=gravity,
+                baro=baro,
             )
         )
         trajs[dur], budgets[dur] = tr, bud
@@ -479,6 +481,7 @@ def run_validation(
                 floors,
                 sim_options=sim_opts,
                 keep_histories=keep,
+                baro=baro,
             )
             results.extend(res)
             if hist is not None:
@@ -502,13 +505,21 @@ def run_validation(
                 vertical=vertical,
                 alignment=align,
                 gravity=gravity,
+                baro=baro,
             )
         mc_dur = float(tr_mc.time[-1])
         for seed in seeds:
             t1 = _time.perf_counter()
             if scheduler is None:
                 mc = monte_carlo(
-                    tr_mc, ss, n_runs, seed=seed, workers=workers, gravity=gravity, **sim_opts
+                    tr_mc,
+                    ss,
+                    n_runs,
+                    seed=seed,
+                    workers=workers,
+                    gravity=gravity,
+                    baro=baro,
+                    **sim_opts,
                 )
             else:
                 from linerr.scaleout import monte_carlo as chunked_monte_carlo
@@ -522,6 +533,7 @@ def run_validation(
                     workers=workers,
                     keep_histories=True,
                     gravity=gravity,
+                    baro=baro,
                     **sim_opts,
                 ).as_nav_result()
             outs, hp = compare_monte_carlo(mc, bud_mc.covariance, floors, confidence=confidence)
@@ -564,6 +576,7 @@ def run_validation(
                 vertical=vertical,
                 alignment=align,
                 gravity=gravity,
+                baro=baro,
             )
 
         tr30, b30 = budget_for(1800.0)

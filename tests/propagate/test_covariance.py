@@ -64,12 +64,32 @@ def test_random_walk_sigma_is_arw_sqrt_t(still_earth):
     assert_allclose(sig[1:], arw * np.sqrt(t[1:]), rtol=1e-9)
 
 
-def test_quantization_is_bounded(still_earth):
+def test_quantization_of_an_axis_that_never_moves_is_zero(still_earth):
+    # at rest on a still earth the gyros sense nothing: the counter never reaches a pulse, the
+    # quantization error is exactly zero whatever the start (the approximate split would say
+    # w^2/6)
     tr = stationary(still_earth, duration=200.0)
+    b = error_budget(tr, "thesis-laser")
+    assert np.all(b.covariance.sigma("gyro.quantization")["yaw"] == 0.0)
+
+
+def test_quantization_is_bounded_with_the_exact_variance(still_earth):
+    # at rest on the rotating earth (45 deg) the z gyro moves 6.2 pulses/s: the yaw error of its
+    # quantization is the sawtooth of the accumulated angle, variance w^2 f (1 - f) at phase f,
+    # w^2/6 on average; not a random walk. Heading errors at rest drive nothing else to first
+    # order except the slow earth-rate coupling (1e-3 over 200 s). Modes 1..8 with the tail
+    # continued: the time average within 2 % of w^2/6 (the tail's share is 7.6 %, its error a
+    # fraction of that)
+    from linerr.earth import THESIS_EARTH
+
+    tr = stationary(THESIS_EARTH, duration=200.0, lat=np.pi / 4)
     b = error_budget(tr, "thesis-laser")
     name = "gyro.quantization.z"
     w = b.responses.sources.tolerance[b.responses.sources.index(name)]
-    assert_allclose(b.covariance.sigma(name)["yaw"], w / np.sqrt(12.0), rtol=1e-12)
+    var = b.covariance.variances(name)["yaw"]
+    assert np.max(np.sqrt(var)) < w  # below one pulse at every instant
+    assert np.mean(var[10:]) == pytest.approx(w**2 / 6.0, rel=0.02)
+    assert var[0] == 0.0  # the navigator starts at truth
 
 
 def test_budget_and_cep(budget):

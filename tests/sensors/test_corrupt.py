@@ -209,9 +209,11 @@ def _check_one_pulse(sensor_set, stream, seed=11):
             diff = np.cumsum(q[:, axis].astype(np.longdouble)) - np.cumsum(
                 u[:, axis].astype(np.longdouble)
             )
-            # floor quantization: accumulated output within one pulse below the unquantized one
-            assert np.max(diff) <= 1e-4 * pulse  # float64 running-sum rounding
-            assert np.min(diff) >= -pulse * (1 + 1e-4)
+            # remainder carried from the centred start 1/2: the accumulated output is the
+            # rounded accumulated signal, within half a pulse either way (1e-4: float64
+            # running-sum rounding)
+            assert np.max(diff) <= 0.5 * pulse * (1 + 1e-4)
+            assert np.min(diff) >= -0.5 * pulse * (1 + 1e-4)
             counts = q[:, axis] / pulse
             np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-6)
             worst[f"{sensor}.{'xyz'[axis]}"] = float(np.max(np.abs(diff)) / pulse)
@@ -220,8 +222,52 @@ def _check_one_pulse(sensor_set, stream, seed=11):
 
 def test_quantization_within_one_pulse_over_84_min(stream_84min, full_set):
     worst = _check_one_pulse(load_sensor_set("thesis-laser"), stream_84min)
-    assert max(worst.values()) <= 1.0 + 1e-4
+    assert max(worst.values()) <= 0.5 + 1e-4
     _check_one_pulse(full_set, stream_84min)
+
+
+def test_quantization_from_a_random_start_stays_within_one_pulse(stream_10min):
+    # remainder carried from the start u: the accumulated error floor(u + S) - S lies in
+    # (u - 1, u] pulse at every sample (the quantization of the integrated signal, bounded, not
+    # a random walk); every run draws its own u (uniform) through the explicit rng
+    s = load_sensor_set("thesis-laser")
+    dth, dv, dt = stream_10min
+    only = ["gyro.quantization", "accel.quantization"]
+    phases = set()
+    for seed in (1, 2, 3):
+        draw = make_draw(s, mode="random", rng=np.random.default_rng(seed), only=only)
+        q, qa = corrupt_increments(dth, dv, dt, s, draw)
+        for sensor, out, truth in (("gyro", q, dth), ("accel", qa, dv)):
+            for axis in range(3):
+                name = f"{sensor}.quantization.{'xyz'[axis]}"
+                w = s.source(name).tolerance
+                u = draw.phase(name)
+                phases.add(u)
+                err = np.cumsum(out[:, axis] - truth[:, axis], dtype=np.longdouble) / w
+                # 1e-6 pulse: float64 rounding of the running remainder over 30,000 samples
+                assert np.max(err) <= u + 1e-6
+                assert np.min(err) > u - 1.0 - 1e-6
+    assert len(phases) == 18  # each run and axis its own phase
+    assert make_draw(s, only=only).phases == {}  # deterministic: the centred start
+
+
+def test_phase_validation(stream_10min):
+    s = load_sensor_set("thesis-laser")
+    name = "gyro.quantization.x"
+    for bad in (1.0, -0.1, float("nan")):
+        with pytest.raises(
+            LinerrError, match=r"draw\.phases\.gyro\.quantization\.x: .* in \[0, 1\)"
+        ):
+            Draw(s.name, {name: 1e-6}, phases={name: bad})
+    dth, dv, dt = stream_10min
+    with pytest.raises(LinerrError, match=r"draw\.phases\.gyro\.bias\.x: a phase belongs to a"):
+        corrupt_increments(
+            dth, dv, dt, s, Draw(s.name, {"gyro.bias.x": 1e-6}, phases={"gyro.bias.x": 0.2})
+        )
+    with pytest.raises(LinerrError, match=r"draw\.phases\.gyro\.quantization\.y: a phase belongs"):
+        corrupt_increments(
+            dth, dv, dt, s, Draw(s.name, {name: 1e-6}, phases={"gyro.quantization.y": 0.2})
+        )
 
 
 @pytest.mark.slow

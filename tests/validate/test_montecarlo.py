@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -156,3 +157,17 @@ def test_monte_carlo_gravity_matches_covariance(short_thesis):
     for name, out in outs.items():
         assert out.n_tested > 200, name
         assert out.fraction_inside >= 0.95, (name, out.summary())
+
+
+def test_linear_sigmas_leave_out_the_lags(thesis_trajectory: Any) -> None:
+    # a lag time constant is the same in every Monte Carlo run: its response is part of the
+    # runs' common mean, not of their spread
+    from linerr.baro import BaroErrors
+    from linerr.propagate import error_budget
+    from linerr.validate.montecarlo import linear_sigmas
+
+    b = error_budget(thesis_trajectory, None, baro=BaroErrors(bias=3.0, lag=0.5))
+    sig = linear_sigmas(b.covariance, 300)
+    only_bias = b.covariance.sigma("baro.bias.alt")["alt"][:300]
+    np.testing.assert_array_equal(sig["alt"], only_bias)
+    assert b.covariance.sigma()["alt"][150] > 1.01 * only_bias[150]  # in the descent
