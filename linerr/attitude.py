@@ -36,13 +36,15 @@ quaternion is exactly our ``C_n_b`` for ``q_nb``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
 
 from linerr.errors import LinerrError
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 __all__ = [
     "GIMBAL_LOCK_TOL",
@@ -126,6 +128,8 @@ def _check_nonzero_quat(q: FloatArray, name: str) -> FloatArray:
 # scipy bridge (scalar last <-> scalar first), flattened so any leading shape works
 # --------------------------------------------------------------------------------------------
 def _to_scipy(q: FloatArray) -> Rotation:
+    from scipy.spatial.transform import Rotation  # 0.3 s to import: only where it is used
+
     flat = q.reshape(-1, 4)
     return Rotation.from_quat(flat[:, [1, 2, 3, 0]])
 
@@ -319,6 +323,8 @@ def quat_from_dcm(C: ArrayLike) -> FloatArray:
     lead = a.shape[:-2]
     if a.size == 0:
         return np.zeros((*lead, 4))
+    from scipy.spatial.transform import Rotation
+
     return _from_scipy_quat(Rotation.from_matrix(a.reshape(-1, 3, 3)), lead)
 
 

@@ -361,12 +361,43 @@ def _normalize(unit: str) -> str:
     return _IDENT_RE.sub(replace, text)
 
 
+@functools.cache
+def _precomputed() -> Mapping[str, _UnitInfo]:
+    """pint's answers for the unit strings of the bundled data, recorded in
+    :mod:`linerr._unit_table` (``python tools/unit_table.py`` writes it), so that loading a
+    bundled scenario does not import pint (about 1 s). Used only if the installed pint and
+    linerr's extra definitions are those the table was recorded with; otherwise empty, and
+    every unit goes through pint."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from linerr import _unit_table
+
+    try:
+        installed = version("pint")
+    except PackageNotFoundError:  # pragma: no cover - pint is a dependency
+        return {}
+    if installed != _unit_table.PINT_VERSION or _unit_table.DEFINITIONS != _EXTRA_DEFINITIONS:
+        return {}
+    return {
+        unit: _UnitInfo(factor=factor, signature=signature)
+        for unit, (factor, signature) in _unit_table.UNITS.items()
+    }
+
+
 @functools.lru_cache(maxsize=512)
 def _unit_info(unit: str) -> _UnitInfo:
     """Parse a unit string (no number) into its SI factor and signature.
 
-    Raises _UnitSyntaxError or _UnknownUnitError; the callers turn these into UnitError.
+    The answer pint gave for the same string when :mod:`linerr._unit_table` was recorded, or
+    pint's answer now (:func:`_pint_unit_info`). Raises _UnitSyntaxError or _UnknownUnitError;
+    the callers turn these into UnitError.
     """
+    known = _precomputed().get(unit)
+    return known if known is not None else _pint_unit_info(unit)
+
+
+def _pint_unit_info(unit: str) -> _UnitInfo:
+    """:func:`_unit_info` computed by pint."""
     import pint
 
     _check_grammar(unit)

@@ -17,14 +17,16 @@ import math
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import cvxpy as cp
 import numpy as np
 
 from linerr.allocate.problem import AllocationProblem
 from linerr.allocate.result import AllocationResult, Binding, Comparison
 from linerr.errors import LinerrError
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = ["Grade", "allocate_catalogue"]
 
@@ -93,6 +95,8 @@ def allocate_catalogue(
         Unknown group, empty grade list, constraint forms that are not MILP-representable, or no
         mixed-integer solver installed.
     """
+    import cvxpy as cp
+
     if solver.upper() not in cp.installed_solvers():
         raise LinerrError(
             f"catalogue: solver {solver!r} is not installed; installed: "

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import cvxpy as cp
 import numpy as np
 from numpy.typing import NDArray
 
 from linerr.errors import LinerrError
 from linerr.sensors.spec import matches
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = ["COST_KINDS", "DEFAULT_WEIGHT", "CostModel"]
 
@@ -111,6 +114,8 @@ class CostModel:
         problem in variances): ``w v**(-p/2)`` and ``-w log(v) / 2``, convex in ``v``. Groups
         with their own exponent get one power term per distinct exponent.
         """
+        import cvxpy as cp  # only where a program is built (the option checks do not need it)
+
         if self.kind != "power":
             return weight @ (-0.5 * cp.log(x) if squared else -cp.log(x))
         if exponents is None or np.all(exponents == exponents[0]):

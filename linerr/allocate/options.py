@@ -36,12 +36,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from linerr.allocate.costs import COST_KINDS, CostModel
+from linerr.allocate.defaults import DEFAULT_DIRECTIONS, DEFAULT_NOISE_SIGMA, METHODS
 from linerr.allocate.probability import (
     DEFAULT_POSITION_PROBABILITY,
     DEFAULT_VELOCITY_PROBABILITY,
     axis_factor,
 )
-from linerr.allocate.problem import DEFAULT_DIRECTIONS, DEFAULT_NOISE_SIGMA, METHODS
 from linerr.errors import LinerrError, ScenarioError
 
 __all__ = ["ALLOCATION_KEYS", "AllocationOptions", "parse_allocation_options", "scenario_options"]

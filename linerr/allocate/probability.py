@@ -22,7 +22,6 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import erf, ndtri
 
 from linerr.errors import LinerrError
 
@@ -40,8 +39,10 @@ Array = NDArray[np.float64]
 DEFAULT_POSITION_PROBABILITY = 0.5
 """Horizontal limits are read as CEP: "1 nmi/hr" is a 1 nmi/hr CEP rate."""
 
-DEFAULT_VELOCITY_PROBABILITY = float(erf(1.0 / math.sqrt(2.0)))
-"""Velocity limits are read as one-sigma (rms) per axis: ``P(|e| <= L) = 0.6827``."""
+DEFAULT_VELOCITY_PROBABILITY = math.erf(1.0 / math.sqrt(2.0))
+"""Velocity limits are read as one-sigma (rms) per axis: ``P(|e| <= L) = 0.6827`` (the same
+float as ``scipy.special.erf`` gives; scipy.special is imported only where a factor is computed,
+not to read the options)."""
 
 
 def _check(p: float, name: str) -> float:
@@ -52,11 +53,15 @@ def _check(p: float, name: str) -> float:
 
 def axis_factor(p: float) -> float:
     """``z`` with ``P(|e| <= z sigma) = p`` for a zero-mean Gaussian scalar (dimensionless)."""
+    from scipy.special import ndtri
+
     return float(ndtri(0.5 * (1.0 + _check(p, "velocity probability"))))
 
 
 def axis_probability(limit: ArrayLike, sigma: ArrayLike) -> Array:
     """``P(|e| <= limit)`` for zero-mean Gaussian ``e`` with standard deviation ``sigma``."""
+    from scipy.special import erf
+
     lim = np.asarray(limit, dtype=np.float64)
     sig = np.asarray(sigma, dtype=np.float64)
     with np.errstate(divide="ignore"):

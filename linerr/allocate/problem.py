@@ -28,6 +28,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from linerr.allocate.costs import CostModel
+from linerr.allocate.defaults import (
+    DEFAULT_CEILING_RATIO,
+    DEFAULT_DIRECTIONS,
+    DEFAULT_FLOOR_RATIO,
+    DEFAULT_NOISE_SIGMA,
+    METHODS,
+)
 from linerr.allocate.probability import (
     DEFAULT_POSITION_PROBABILITY,
     DEFAULT_VELOCITY_PROBABILITY,
@@ -77,23 +84,8 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-METHODS: tuple[str, ...] = ("statistical", "worst_case", "signed")
-"""Constraint forms: probabilistic (default), guaranteed for every sign, thesis replication."""
-
 CEP_PER_DRMS = math.sqrt(math.log(2.0))
 """Largest ratio CEP / sqrt(sigma_N^2 + sigma_E^2) of a zero-mean Gaussian (0.8326, circular)."""
-
-DEFAULT_FLOOR_RATIO = 0.01
-"""Default technology floor of every decision group, as tolerance / nominal (100x tighter)."""
-
-DEFAULT_CEILING_RATIO = 1.0
-"""Default ceiling: never looser than nominal (raise it to let the optimizer loosen sources)."""
-
-DEFAULT_DIRECTIONS = 64
-"""N, directions over the full circle of the horizontal rows: tightening cos(pi/64) = 0.9988."""
-
-DEFAULT_NOISE_SIGMA = 3.0
-"""k of the k-sigma white-noise allowance of the deterministic methods (99.7 % per axis)."""
 
 NonlinearRun = Callable[[Mapping[str, float]], Mapping[str, Array]]
 """A nonlinear check: tolerances (source -> SI) -> {"time": (n,), output -> (n,) error SI}."""

@@ -30,14 +30,15 @@ altitude at the end of a climb, peak load factor of a pull-up) at build time.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import brentq, minimize_scalar
 
 from linerr.profile.atmosphere import speed_from_mach
+from linerr.profile.brent import find_root, maximize_bounded
 from linerr.profile.segments import (
     DEFAULTS,
     LOAD_FACTOR_LIMIT,
@@ -118,7 +119,10 @@ class Channel:
     def from_pieces(cls, pieces: list[tuple[float, float, float, float, float]]) -> Channel:
         """Build from ``(t0, T, x0, r0, r1)`` tuples."""
         arr = np.array(pieces, dtype=float).reshape(-1, 5)
-        return cls(t0=arr[:, 0], T=arr[:, 1], x0=arr[:, 2], r0=arr[:, 3], dr=arr[:, 4] - arr[:, 3])
+        cols = [arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], arr[:, 4] - arr[:, 3]]
+        for col in cols:  # built controls are shared (build_controls remembers them)
+            col.flags.writeable = False
+        return cls(t0=cols[0], T=cols[1], x0=cols[2], r0=cols[3], dr=cols[4])
 
     @property
     def breaks(self) -> FloatArray:
@@ -664,13 +668,10 @@ class _Builder:
             n = ctl.evaluate(tt).load_factor
             k = int(np.argmax(n))
             lo, hi = tt[max(k - 1, 0)], tt[min(k + 1, len(tt) - 1)]
-            res = minimize_scalar(
-                lambda x: -float(ctl.evaluate(np.array([x])).load_factor[0]),
-                bounds=(lo, hi),
-                method="bounded",
-                options={"xatol": 1e-10},
+            _, n_peak = maximize_bounded(
+                lambda x: float(ctl.evaluate(np.array([x])).load_factor[0]), lo, hi, xatol=1e-10
             )
-            return max(float(n[k]), -float(res.fun)), c
+            return max(float(n[k]), n_peak), c
 
         q_hi = dg / ramp
         n_hi = peak(q_hi)[0]
@@ -684,7 +685,7 @@ class _Builder:
         n_lo = peak(q_lo)[0]
         if n_lo >= n_req:
             raise seg.fail("load_factor", f"{n_req:g} g is below the entry load factor")
-        q = brentq(lambda x: peak(x)[0] - n_req, q_lo, q_hi, xtol=1e-14, rtol=1e-13)
+        q = find_root(lambda x: peak(x)[0] - n_req, q_lo, q_hi, xtol=1e-14, rtol=1e-13)
         c = peak(q)[1]
         self.finish(seg, c, c["gamma"].t)
 
@@ -736,7 +737,7 @@ class _Builder:
         hi = abs(dh) / (max(V0, V1) * max(abs(math.sin(gt)), 1e-3)) + 10.0
         while s * trial(hi)[0] < 0.0:
             hi *= 2.0
-        plateau = brentq(lambda x: trial(x)[0], 0.0, hi, xtol=1e-12, rtol=1e-14)
+        plateau = find_root(lambda x: trial(x)[0], 0.0, hi, xtol=1e-12, rtol=1e-14)
         _, c, total = trial(plateau)
         if "bank" in seg.values:
             # bank from the segment start; wings level again bank_duration later (default: at
@@ -794,18 +795,29 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
     """Reject segments that exceed the load-factor limit, push to negative g or go underground."""
     h = ctl.start_alt
     by_index = {s.index: s for s in spec.segments}
+    xg, wg = np.polynomial.legendre.leggauss(4)
+    # every span's samples (20 Hz) and their Gauss points, evaluated in one call each (the
+    # values are pointwise, so the same as span by span); the altitude needs V and gamma only
+    grids = []
     for span in ctl.spans:
-        seg = by_index.get(span.index)
         n_pts = max(64, math.ceil((span.t_end - span.t_start) * 20.0) + 1)
-        tt = np.linspace(span.t_start, span.t_end, n_pts)
-        st = ctl.evaluate(tt)
+        grids.append(np.linspace(span.t_start, span.t_end, n_pts))
+    t_all = np.concatenate(grids)
+    st_all = ctl.evaluate(t_all)
+    a_all = np.concatenate([tt[:-1] for tt in grids])
+    b_all = np.concatenate([tt[1:] for tt in grids])
+    half_all = 0.5 * (b_all - a_all)
+    tq_all = (0.5 * (a_all + b_all))[:, None] + half_all[:, None] * xg[None, :]
+    climb_all = ctl.V.evaluate(tq_all)[0] * np.sin(ctl.gamma.evaluate(tq_all)[0])
+    i0 = j0 = 0
+    for span, tt in zip(ctl.spans, grids, strict=True):
+        seg = by_index.get(span.index)
+        sl, slq = slice(i0, i0 + len(tt)), slice(j0, j0 + len(tt) - 1)
+        i0, j0 = sl.stop, slq.stop
+        st = ControlState(*(x[sl] for x in st_all))
         # altitude along the segment: 4-point Gauss-Legendre between the samples
-        xg, wg = np.polynomial.legendre.leggauss(4)
-        a, b = tt[:-1], tt[1:]
-        half = 0.5 * (b - a)
-        tq = (0.5 * (a + b))[:, None] + half[:, None] * xg[None, :]
-        stq = ctl.evaluate(tq)
-        dh = np.sum(half[:, None] * wg[None, :] * stq.V * np.sin(stq.gamma), axis=1)
+        half = half_all[slq]
+        dh = np.sum(half[:, None] * wg[None, :] * climb_all[slq], axis=1)
         alts = h + np.concatenate([[0.0], np.cumsum(dh)])
         h = float(alts[-1])
         if seg is None:
@@ -844,8 +856,17 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
             )
 
 
+_BUILT: OrderedDict[str, Controls] = OrderedDict()
+_BUILT_SIZE = 8  # profiles remembered (a command builds the same one two to four times)
+
+
 def build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None = None) -> Controls:
     """Build the control channels of a profile.
+
+    The result of the last few builds is remembered, keyed by the exact text of the profile
+    (``repr``: every value to its last bit), ``g_ref`` and ``duration``: the parse checks a
+    profile by building it, and the trajectory, the segment-cut note and the report build it
+    again. The arrays of a :class:`Channel` are read-only, so a shared result cannot change.
 
     Parameters
     ----------
@@ -867,6 +888,19 @@ def build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None = 
     ScenarioError
         A segment that cannot be flown (naming the segment index and key).
     """
+    key = f"{spec!r}|{g_ref!r}|{duration!r}"
+    ctl = _BUILT.get(key)
+    if ctl is None:
+        ctl = _build_controls(spec, g_ref=g_ref, duration=duration)
+        _BUILT[key] = ctl
+        while len(_BUILT) > _BUILT_SIZE:
+            _BUILT.popitem(last=False)
+    else:
+        _BUILT.move_to_end(key)
+    return ctl
+
+
+def _build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None) -> Controls:
     b = _Builder(spec, g_ref)
     handlers = {
         "level": b.level,

@@ -53,7 +53,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from linerr.errors import LinerrError
-from linerr.sensors._kernels import accel_kernel, gyro_kernel
 from linerr.sensors.draw import Draw
 from linerr.sensors.markov import markov_samples
 from linerr.sensors.spec import SensorSet
@@ -220,6 +219,8 @@ def gyro_chain(
     dth: Array, dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator | None
 ) -> Array:
     """Gyro output increments (internal)."""
+    from linerr.sensors._kernels import gyro_kernel  # numba: only where increments are made
+
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
@@ -248,6 +249,8 @@ def gyro_chain(
 
 def accel_chain(dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator | None) -> Array:
     """Accelerometer output increments (internal)."""
+    from linerr.sensors._kernels import accel_kernel
+
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
     markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")

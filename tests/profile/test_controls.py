@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from linerr.errors import ScenarioError
+from linerr.profile import controls as controls_module
 from linerr.profile import load_profile, parse_profile
 from linerr.profile.controls import Channel, _ChannelBuilder, build_controls
 
@@ -81,3 +84,36 @@ def test_segment_cut_names_the_segment_a_duration_cuts() -> None:
     ends = [span.t_end for span in build_controls(spec, g_ref=G).spans]
     assert segment_cut(spec, ends[3]) is None  # a boundary cuts nothing
     assert segment_cut(spec, ends[-1] + 600.0) is None  # beyond: the level flight is extended
+
+
+def test_build_controls_remembers_exact_profiles_only(monkeypatch) -> None:
+    """A rebuild of the same profile (same text to the last bit, same g_ref and duration) is the
+    remembered object, with read-only arrays; any change builds afresh; a failure is not kept."""
+    monkeypatch.setattr(controls_module, "_BUILT", OrderedDict())
+    spec = load_profile("thesis")
+    first = build_controls(spec, g_ref=9.80665)
+    assert build_controls(spec, g_ref=9.80665) is first
+    assert build_controls(load_profile("thesis"), g_ref=9.80665) is first  # parsed again
+    assert build_controls(spec, g_ref=9.80665, duration=1200.0) is not first
+    other_g = build_controls(spec, g_ref=9.8)
+    assert other_g is not first
+    assert not np.array_equal(other_g.psi.x0, first.psi.x0)  # g_ref changes the turns
+    moved = spec.with_start(alt=spec.start.alt + 1e-9)
+    assert build_controls(moved, g_ref=9.80665) is not first
+    for field in ("t0", "T", "x0", "r0", "dr"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(first.V, field)[0] = 1.0
+    for _ in range(controls_module._BUILT_SIZE + 1):  # the oldest is forgotten
+        build_controls(spec, g_ref=9.0 + 0.01 * len(controls_module._BUILT))
+    assert build_controls(spec, g_ref=9.80665) is not first
+
+
+def test_build_controls_failure_is_not_remembered(monkeypatch) -> None:
+    monkeypatch.setattr(controls_module, "_BUILT", OrderedDict())
+    spec = load_profile("thesis")
+    bad = spec.with_start(alt=-5000.0)
+    known = len(controls_module._BUILT)  # the parse above built (and keeps) the good profile
+    for _ in range(2):
+        with pytest.raises(ScenarioError, match=r"segment\[19\]\.until"):
+            build_controls(bad, g_ref=9.80665)
+    assert len(controls_module._BUILT) == known

@@ -1,0 +1,96 @@
+"""Latency of the cheap commands, as a user meets it: each one a fresh process.
+
+Targets (issue 17 item 1): ``linerr --help`` and ``linerr scenario check`` <= 0.5 s wall,
+``linerr budget`` <= 1.5 s warm and <= 5 s on a fresh numba cache. Every figure here is a whole
+subprocess (interpreter start, imports, work, exit). ``cli_baseline_process`` is the baseline
+process beside them: an interpreter that imports numpy and exits, so ``figure - baseline`` is
+what linerr itself adds. The harness (``benchmarks/run.py``) also prints every figure's ratio
+to its in-process baseline.
+
+``cli_budget_fresh_cache`` points ``NUMBA_CACHE_DIR`` at an empty folder for every call, so
+numba compiles every kernel the command needs (a machine where linerr has never run).
+
+Run alone, ``python benchmarks/bench_cli.py [--repeat N]`` prints the median wall time of each
+command beside the baseline process, and how much linerr adds to it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+
+COMMANDS: dict[str, tuple[str, ...]] = {
+    "cli_help": ("--help",),
+    "cli_scenario_check": ("scenario", "check"),
+    "cli_budget": ("budget",),
+}
+
+
+def _run(args: tuple[str, ...], env: dict[str, str] | None = None) -> None:
+    subprocess.run(
+        [sys.executable, *args],
+        check=True,
+        capture_output=True,
+        env=env,
+    )
+
+
+def baseline_process() -> None:
+    """An interpreter that imports numpy and exits (what every command pays anyway)."""
+    _run(("-c", "import numpy"))
+
+
+def _command(args: tuple[str, ...]) -> Callable[[], None]:
+    def run() -> None:
+        _run(("-m", "linerr.cli", *args))
+
+    return run
+
+
+def budget_fresh_cache() -> None:
+    """``linerr budget`` with an empty numba cache: every kernel it needs is compiled."""
+    with tempfile.TemporaryDirectory() as tmp:
+        _run(("-m", "linerr.cli", "budget"), env={**os.environ, "NUMBA_CACHE_DIR": tmp})
+
+
+def _budget_fresh() -> None:
+    budget_fresh_cache()
+
+
+_budget_fresh.repeat = 3  # type: ignore[attr-defined]
+_budget_fresh.warmup = 0  # type: ignore[attr-defined]
+
+BENCHMARKS: dict[str, Callable[[], None]] = {
+    "cli_baseline_process": baseline_process,
+    **{name: _command(args) for name, args in COMMANDS.items()},
+    "cli_budget_fresh_cache": _budget_fresh,
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    for fn in BENCHMARKS.values():  # warm the OS file cache and numba's on-disk cache
+        fn()
+    medians = {}
+    for name, fn in BENCHMARKS.items():
+        walls = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            fn()
+            walls.append(time.perf_counter() - t0)
+        medians[name] = statistics.median(walls)
+    base = medians["cli_baseline_process"]
+    for name, med in medians.items():
+        print(f"{name:26s} {med:7.3f} s   (+{med - base:6.3f} s over the baseline process)")
+
+
+if __name__ == "__main__":
+    main()
