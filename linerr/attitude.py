@@ -127,13 +127,6 @@ def _check_nonzero_quat(q: FloatArray, name: str) -> FloatArray:
 # --------------------------------------------------------------------------------------------
 # scipy bridge (scalar last <-> scalar first), flattened so any leading shape works
 # --------------------------------------------------------------------------------------------
-def _to_scipy(q: FloatArray) -> Rotation:
-    from scipy.spatial.transform import Rotation  # 0.3 s to import: only where it is used
-
-    flat = q.reshape(-1, 4)
-    return Rotation.from_quat(flat[:, [1, 2, 3, 0]])
-
-
 def _from_scipy_quat(rot: Rotation, lead: tuple[int, ...]) -> FloatArray:
     xyzw = np.asarray(rot.as_quat(), dtype=np.float64).reshape(-1, 4)
     q = xyzw[:, [3, 0, 1, 2]]
@@ -300,7 +293,24 @@ def dcm_from_quat(q: ArrayLike) -> FloatArray:
     lead = a.shape[:-1]
     if a.size == 0:
         return np.zeros((*lead, 3, 3))
-    mat = np.asarray(_to_scipy(a).as_matrix(), dtype=np.float64)
+    # Closed form in plain numpy (no scipy import): normalized as scipy's Rotation does (norm
+    # summed x, y, z, w; divided), then its matrix formula, term for term: the same floats.
+    flat = a.reshape(-1, 4)
+    w, x, y, z = flat[:, 0], flat[:, 1], flat[:, 2], flat[:, 3]
+    norm = np.sqrt(((x * x + y * y) + z * z) + w * w)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    mat = np.empty((flat.shape[0], 3, 3))
+    mat[:, 0, 0] = x2 - y2 - z2 + w2
+    mat[:, 1, 0] = 2.0 * (xy + zw)
+    mat[:, 2, 0] = 2.0 * (xz - yw)
+    mat[:, 0, 1] = 2.0 * (xy - zw)
+    mat[:, 1, 1] = -x2 + y2 - z2 + w2
+    mat[:, 2, 1] = 2.0 * (yz + xw)
+    mat[:, 0, 2] = 2.0 * (xz + yw)
+    mat[:, 1, 2] = 2.0 * (yz - xw)
+    mat[:, 2, 2] = -x2 - y2 + z2 + w2
     return mat.reshape(*lead, 3, 3)
 
 

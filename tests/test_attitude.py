@@ -245,6 +245,7 @@ def test_quat_normalize_zero_raises() -> None:
 # ---------------------------------------------------------------------------------------------
 # round trips
 # ---------------------------------------------------------------------------------------------
+@settings(deadline=None)  # the first call imports scipy's Rotation (lazily, ~0.3-0.6 s)
 @given(unit_quats())
 def test_quat_dcm_quat(q: np.ndarray) -> None:
     assert quat_close(quat_from_dcm(dcm_from_quat(q)), q, atol)
@@ -654,3 +655,18 @@ def test_vectorized_round_trip_property(e: np.ndarray) -> None:
     e = e.copy()
     e[:, 1] = np.clip(e[:, 1], -PITCH_NEAR_LOCK, PITCH_NEAR_LOCK)
     assert np.all(angle_diff(euler_from_dcm(dcm_from_euler(e)), e) <= atol)
+
+
+def test_dcm_from_quat_is_scipys_matrix_bit_for_bit() -> None:
+    """The closed form (no scipy import) gives scipy's Rotation.as_matrix floats exactly, for
+    unit and unnormalized quaternions over 10 decades of norm and any leading shape."""
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(20)
+    q = rng.standard_normal((50_000, 4)) * np.exp(rng.uniform(-11.0, 11.0, (50_000, 1)))
+    q[:500] /= np.linalg.norm(q[:500], axis=1)[:, None]
+    q[500] = [0.0, 0.0, 0.0, 2.0]
+    ref = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    assert np.array_equal(dcm_from_quat(q), ref)
+    assert np.array_equal(dcm_from_quat(q[:12].reshape(3, 4, 4)), ref[:12].reshape(3, 4, 3, 3))
+    assert np.array_equal(dcm_from_quat(q[7]), ref[7])
