@@ -14,8 +14,9 @@ from typing import Any
 
 from linerr.earth import THESIS_EARTH
 from linerr.profile import ProfileSpec, generate_trajectory, load_profile
+from linerr.profile.controls import _BUILT
 
-__all__ = ["BENCHMARKS", "bench_trajectory_30min"]
+__all__ = ["BENCHMARKS", "bench_trajectory_30min", "bench_trajectory_30min_controls_known"]
 
 
 @lru_cache(maxsize=1)
@@ -26,13 +27,23 @@ def _profile() -> ProfileSpec:
 def bench_trajectory_30min() -> Any:
     """Generate the thesis mission once: 30 min, 90,000 exact 50 Hz increments, spherical earth.
 
-    The bundled profile is parsed once and cached (parsing is not part of the figure).
+    The bundled profile is parsed once and cached (parsing is not part of the figure). The
+    control channels are built on every call, as in a fresh command: ``build_controls``
+    remembers its recent results, and that memory is cleared first.
     """
+    _BUILT.clear()
+    return generate_trajectory(_profile(), THESIS_EARTH, sensor_rate=50.0)
+
+
+def bench_trajectory_30min_controls_known() -> Any:
+    """The same with the control channels already built (a second trajectory of the same
+    profile in one process: budget, simulate and the report share them)."""
     return generate_trajectory(_profile(), THESIS_EARTH, sensor_rate=50.0)
 
 
 BENCHMARKS: dict[str, Callable[[], Any]] = {
     "trajectory_30min_50hz": bench_trajectory_30min,
+    "trajectory_30min_50hz_controls_known": bench_trajectory_30min_controls_known,
 }
 
 

@@ -29,6 +29,8 @@ altitude at the end of a climb, peak load factor of a pull-up) at build time.
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
@@ -165,6 +167,51 @@ class Channel:
             x2[m] = np.where(inside, d * d1 / T, 0.0)
             x3[m] = np.where(inside, d * d2 / (T * T), 0.0)
         return x, x1, x2, x3
+
+    def value_rate(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Value and first derivative at ``t``: :meth:`evaluate`'s first two outputs, the same
+        floats, without the higher derivatives (the control builder's checks need no more)."""
+        tt = np.asarray(t, dtype=float)
+        idx = np.clip(np.searchsorted(self.t0, tt, side="right") - 1, 0, len(self.t0) - 1)
+        tau = tt - self.t0[idx]
+        r0 = self.r0[idx]
+        x = self.x0[idx] + r0 * tau
+        x1 = r0.copy()
+        dr = self.dr[idx]
+        m = dr != 0.0
+        if np.any(m):
+            d = dr[m]
+            T = self.T[idx[m]]
+            tm = tau[m]
+            s = tm / T
+            sc = np.clip(s, 0.0, 1.0)
+            s2 = sc * sc
+            x[m] += d * T * (s2 * s2 * (2.5 - 3.0 * sc + s2)) + np.where(s > 1.0, d * (tm - T), 0.0)
+            x1[m] += d * (s2 * sc * (10.0 - 15.0 * sc + 6.0 * s2))
+        return x, x1
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Value and first derivative at one time, in Python floats (the same operations as
+        :meth:`evaluate`: for the single-point searches of the control builder)."""
+        t0 = self._starts
+        i = min(max(bisect.bisect_right(t0, t) - 1, 0), len(t0) - 1)
+        tau = t - t0[i]
+        r0 = float(self.r0[i])
+        x = float(self.x0[i]) + r0 * tau
+        x1 = r0
+        d = float(self.dr[i])
+        if d != 0.0:
+            T = float(self.T[i])
+            s = tau / T
+            sc = min(max(s, 0.0), 1.0)
+            s2 = sc * sc
+            x += d * T * (s2 * s2 * (2.5 - 3.0 * sc + s2)) + (d * (tau - T) if s > 1.0 else 0.0)
+            x1 += d * (s2 * sc * (10.0 - 15.0 * sc + 6.0 * s2))
+        return x, x1
+
+    @functools.cached_property
+    def _starts(self) -> list[float]:
+        return [float(v) for v in self.t0]
 
 
 class _ChannelBuilder:
@@ -389,6 +436,30 @@ class Controls:
             normal=normal,
         )
 
+    def loads(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Load factor, in-plane normal load factor and lateral acceleration at ``t``.
+
+        :meth:`evaluate`'s ``load_factor`` and ``normal`` (the same floats) and
+        ``V cos(gamma) psi'`` (m/s^2), from the speed, flight-path and heading channels alone.
+        """
+        V, _ = self.V.value_rate(t)
+        gamma, gamma_d = self.gamma.value_rate(t)
+        _, psi_d = self.psi.value_rate(t)
+        cg = np.cos(gamma)
+        N = V * cg * psi_d
+        D = V * gamma_d + self.g_ref * cg
+        return np.sqrt(N * N + D * D) / self.g_ref, D / self.g_ref, N
+
+    def load_factor_at(self, t: float) -> float:
+        """:meth:`evaluate`'s ``load_factor`` at one time (Python floats)."""
+        V, _ = self.V.at(t)
+        gamma, gamma_d = self.gamma.at(t)
+        _, psi_d = self.psi.at(t)
+        cg = math.cos(gamma)
+        N = V * cg * psi_d
+        D = V * gamma_d + self.g_ref * cg
+        return math.sqrt(N * N + D * D) / self.g_ref
+
     def truncated(self, t_end: float) -> Controls:
         """Return the same controls ending earlier, with the segment spans clipped.
 
@@ -435,8 +506,8 @@ def altitude_gain(V: Channel, gamma: Channel, ta: float, tb: float) -> float:
     a, c = edges[:-1], edges[1:]
     half = 0.5 * (c - a)
     tt = (0.5 * (a + c))[:, None] + half[:, None] * _GL_X[None, :]
-    Vv = V.evaluate(tt)[0]
-    gv = gamma.evaluate(tt)[0]
+    Vv = V.value_rate(tt)[0]
+    gv = gamma.value_rate(tt)[0]
     return float(np.sum(half[:, None] * _GL_W[None, :] * Vv * np.sin(gv)))
 
 
@@ -665,12 +736,10 @@ class _Builder:
                 ch.hold_until(t_end)
             ctl = _controls_of(c, self.g, t_end, self.t)
             tt = np.linspace(self.t, t_end, 801)
-            n = ctl.evaluate(tt).load_factor
+            n = ctl.loads(tt)[0]
             k = int(np.argmax(n))
-            lo, hi = tt[max(k - 1, 0)], tt[min(k + 1, len(tt) - 1)]
-            _, n_peak = maximize_bounded(
-                lambda x: float(ctl.evaluate(np.array([x])).load_factor[0]), lo, hi, xatol=1e-10
-            )
+            lo, hi = float(tt[max(k - 1, 0)]), float(tt[min(k + 1, len(tt) - 1)])
+            _, n_peak = maximize_bounded(ctl.load_factor_at, lo, hi, xatol=1e-10)
             return max(float(n[k]), n_peak), c
 
         q_hi = dg / ramp
@@ -803,43 +872,43 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
         n_pts = max(64, math.ceil((span.t_end - span.t_start) * 20.0) + 1)
         grids.append(np.linspace(span.t_start, span.t_end, n_pts))
     t_all = np.concatenate(grids)
-    st_all = ctl.evaluate(t_all)
+    load_all, normal_all, lateral_all = ctl.loads(t_all)
     a_all = np.concatenate([tt[:-1] for tt in grids])
     b_all = np.concatenate([tt[1:] for tt in grids])
     half_all = 0.5 * (b_all - a_all)
     tq_all = (0.5 * (a_all + b_all))[:, None] + half_all[:, None] * xg[None, :]
-    climb_all = ctl.V.evaluate(tq_all)[0] * np.sin(ctl.gamma.evaluate(tq_all)[0])
+    V_all = ctl.V.value_rate(tq_all)[0]
+    sin_all = np.sin(ctl.gamma.value_rate(tq_all)[0])
     i0 = j0 = 0
     for span, tt in zip(ctl.spans, grids, strict=True):
         seg = by_index.get(span.index)
         sl, slq = slice(i0, i0 + len(tt)), slice(j0, j0 + len(tt) - 1)
         i0, j0 = sl.stop, slq.stop
-        st = ControlState(*(x[sl] for x in st_all))
+        load, normal, lateral_acc = load_all[sl], normal_all[sl], lateral_all[sl]
         # altitude along the segment: 4-point Gauss-Legendre between the samples
         half = half_all[slq]
-        dh = np.sum(half[:, None] * wg[None, :] * climb_all[slq], axis=1)
+        dh = np.sum(half[:, None] * wg[None, :] * V_all[slq] * sin_all[slq], axis=1)
         alts = h + np.concatenate([[0.0], np.cumsum(dh)])
         h = float(alts[-1])
         if seg is None:
             continue
         key: str | None
-        if st.load_factor.max() > LOAD_FACTOR_LIMIT + 1e-9:
+        if load.max() > LOAD_FACTOR_LIMIT + 1e-9:
             key = {"pull_up": "load_factor", "turn": "bank", "bank": "bank"}.get(
                 seg.kind, "transition_g"
             )
             raise seg.fail(
                 key,
-                f"load factor reaches {st.load_factor.max():.4g} g, above the limit "
-                f"{LOAD_FACTOR_LIMIT:g} g",
+                f"load factor reaches {load.max():.4g} g, above the limit {LOAD_FACTOR_LIMIT:g} g",
             )
         # below 0.05 g of in-plane load the coordination bank is only defined wings level
-        lateral = np.abs(st.V * np.cos(st.gamma) * st.psi_d) > _LATERAL_TOL * ctl.g_ref
-        low = (st.normal < _MIN_NORMAL_G) & lateral
+        lateral = np.abs(lateral_acc) > _LATERAL_TOL * ctl.g_ref
+        low = (normal < _MIN_NORMAL_G) & lateral
         if low.any():
             key = "load_factor" if seg.kind == "pull_up" else "push_g"
             raise seg.fail(
                 key,
-                f"the push-over drops the normal load factor to {st.normal[low].min():.3g} g "
+                f"the push-over drops the normal load factor to {normal[low].min():.3g} g "
                 f"while turning (must stay above {_MIN_NORMAL_G:g} g unless wings level); "
                 "lower push_g or roll out first",
             )

@@ -17,12 +17,15 @@ Method (``docs/profile.md`` has the derivation and the measured accuracy):
 5. ``omega_ib^b = omega_nb^b + C_b^n (omega_ie^n + omega_en^n)`` and
    ``f^b = C_b^n (dv_n/dt + (2 omega_ie^n + omega_en^n) x v_n - g_n)`` with the earth model's
    plumb-bob gravity.
-6. Increments: Gauss-Legendre quadrature (``INCREMENT_NODES`` nodes) on every sensor interval,
-   split at every breakpoint of every control channel, so each sub-interval integrand is analytic.
+6. Increments: Gauss-Legendre quadrature on every sensor interval, split at every breakpoint of
+   every control channel, so each sub-interval integrand is analytic: ``INCREMENT_NODES`` nodes
+   where a rate changes, fewer (to rounding) where every channel holds its rate
+   (:meth:`TruthModel.increments`). Steps 5 and 6 run compiled (:mod:`linerr.profile._kernels`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Protocol
@@ -55,7 +58,8 @@ FloatArray = npt.NDArray[np.float64]
 
 POSITION_NODES = 12  # Gauss-Legendre nodes per position piece
 POSITION_STEP = 5.0  # s, longest position piece
-INCREMENT_NODES = 5  # Gauss-Legendre nodes per increment sub-interval
+INCREMENT_NODES = 5  # Gauss-Legendre nodes per increment sub-interval (where the rates change)
+_ROUNDING = 1e-17  # relative error bound of the fewer-node rule on calm sub-intervals
 _CHUNK = 200_000  # points evaluated at once (memory bound)
 
 
@@ -202,6 +206,8 @@ class TruthModel:
     lon0: float
     _spec: _Spectral = field(repr=False, compare=False)
     _pos: dict[str, tuple[FloatArray, FloatArray]] = field(repr=False, compare=False)
+    _packed: tuple[Any, ...] = field(repr=False, compare=False, default=())
+    _legendre: FloatArray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
 
     @classmethod
     def build(cls, controls: Controls, earth: EarthModel, lat0: float, lon0: float) -> TruthModel:
@@ -235,7 +241,24 @@ class TruthModel:
             "lon": (lon_s, lon_c),
             "wander": (alp_s, alp_c),
         }
-        return cls(controls=controls, earth=earth, lat0=lat0, lon0=lon0, _spec=sp, _pos=pos)
+        return cls(
+            controls=controls,
+            earth=earth,
+            lat0=lat0,
+            lon0=lon0,
+            _spec=sp,
+            _pos=pos,
+            _packed=_pack(controls, earth, sp, pos),
+            _legendre=np.ascontiguousarray(
+                np.concatenate(
+                    [
+                        np.concatenate([pos[k][0][:, None], pos[k][1]], axis=1)
+                        for k in ("lat", "lon", "alt", "wander")
+                    ],
+                    axis=1,
+                )
+            ),
+        )
 
     def position(
         self, t: npt.ArrayLike, names: tuple[str, ...] = ("lat", "lon", "alt", "wander")
@@ -284,8 +307,9 @@ class TruthModel:
     def rates(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Body rate and specific force only (the increment integrands), in chunks.
 
-        The same values as :meth:`evaluate` gives for these two fields, without the attitude,
-        position and air-data outputs (about half the cost).
+        The values :meth:`evaluate` gives for these two fields (to a few units in the last
+        place), computed point by point by a compiled kernel (:mod:`linerr.profile._kernels`),
+        without the attitude, position and air-data outputs.
 
         Parameters
         ----------
@@ -299,17 +323,43 @@ class TruthModel:
         f_b : ndarray, shape (n, 3)
             Specific force in body axes, m/s^2.
         """
-        tt = np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1)
-        if tt.size <= _CHUNK:
-            st = self._evaluate(tt, full=False)
-            return st.omega_ib_b, st.f_b
-        w = np.empty((tt.size, 3))
-        f = np.empty((tt.size, 3))
-        for i in range(0, tt.size, _CHUNK):
-            st = self._evaluate(tt[i : i + _CHUNK], full=False)
-            w[i : i + _CHUNK] = st.omega_ib_b
-            f[i : i + _CHUNK] = st.f_b
-        return w, f
+        from linerr.profile._kernels import truth_rates
+
+        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
+        return truth_rates(tt, *self._packed)
+
+    def samples(self, t: npt.ArrayLike) -> dict[str, FloatArray]:
+        """The fields of a :class:`Trajectory` at the times ``t``.
+
+        From the compiled kernel (:mod:`linerr.profile._kernels`): :meth:`evaluate`'s values
+        to a few units in the last place.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times, s.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``lat``, ``lon``, ``alt``, ``wander`` (n,); ``vel_n``, ``euler``, ``omega_ib_b``,
+            ``f_b`` (n, 3); ``quat_nb`` (n, 4); SI, as on :class:`Trajectory`.
+        """
+        from linerr.profile._kernels import truth_samples
+
+        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
+        res = truth_samples(tt, *self._packed, self._legendre)
+        return {
+            "lat": res[:, 16],
+            "lon": res[:, 17],
+            "alt": res[:, 18],
+            "wander": res[:, 19],
+            "vel_n": res[:, 6:9],
+            "quat_nb": res[:, 12:16],
+            "euler": res[:, 9:12],
+            "omega_ib_b": res[:, 0:3],
+            "f_b": res[:, 3:6],
+        }
 
     def _evaluate(self, t: FloatArray, full: bool = True) -> TruthState:
         c = self.controls.evaluate(t)
@@ -377,19 +427,28 @@ class TruthModel:
         )
 
     def increments(
-        self, times: FloatArray, nodes: int = INCREMENT_NODES
+        self, times: FloatArray, nodes: int = INCREMENT_NODES, *, adaptive: bool = True
     ) -> tuple[FloatArray, FloatArray]:
         """Exact integrals of ``omega_ib^b`` and ``f^b`` over ``[times[k], times[k+1]]``.
 
-        Gauss-Legendre with ``nodes`` points on every sub-interval between consecutive sample
-        instants and control breakpoints.
+        Gauss-Legendre quadrature on every sub-interval between consecutive sample instants
+        and control breakpoints, by the compiled kernel (:mod:`linerr.profile._kernels`):
+        ``nodes`` points where a control rate changes (a blend), and where every channel holds
+        its rate the fewest points whose error bound is below rounding (1e-17 relative, for
+        sinusoids at the sub-interval's angular rates: usually 2 in straight flight, 3 in
+        turns). On the thesis mission at 50 Hz that is 2.4 points on average and the
+        increments differ from 5 points everywhere by at most 3e-17 rad and 3.3e-16 m/s
+        (rounding).
 
         Parameters
         ----------
         times : ndarray, shape (n,)
             Sample instants, s, increasing.
         nodes : int
-            Gauss-Legendre points per sub-interval.
+            Gauss-Legendre points per sub-interval where the rates change (and at most
+            elsewhere).
+        adaptive : bool
+            Fewer points where the rates hold (default); ``False``: ``nodes`` everywhere.
 
         Returns
         -------
@@ -398,6 +457,8 @@ class TruthModel:
         delta_v : ndarray, shape (n - 1, 3)
             Accelerometer velocity increments, m/s.
         """
+        from linerr.profile._kernels import truth_increments
+
         brk = self.controls.all_breaks()
         brk = brk[(brk > times[0]) & (brk < times[-1])]
         # drop breakpoints that (nearly) coincide with a sample instant
@@ -406,26 +467,80 @@ class TruthModel:
         brk = brk[~near]
         edges = np.sort(np.concatenate([times, brk]))
         owner = np.searchsorted(times, edges[:-1], side="right") - 1
-        x, w = npleg.leggauss(nodes)
-        a, b = edges[:-1], edges[1:]
-        half = 0.5 * (b - a)
         first = np.searchsorted(owner, np.arange(len(times) - 1))
-        d_theta = np.empty((len(times) - 1, 3))
-        d_v = np.empty((len(times) - 1, 3))
-        per = max(1, _CHUNK // nodes)
-        sums_w = np.empty((len(half), 3))
-        sums_f = np.empty((len(half), 3))
-        for i in range(0, len(half), per):
-            sl = slice(i, i + per)
-            tq = ((0.5 * (a[sl] + b[sl]))[:, None] + half[sl, None] * x[None, :]).reshape(-1)
-            wq, fq = self.rates(tq)
-            wts = (half[sl, None] * w[None, :]).reshape(-1, 1)
-            n_sub = half[sl].size
-            sums_w[sl] = (wq * wts).reshape(n_sub, nodes, 3).sum(axis=1)
-            sums_f[sl] = (fq * wts).reshape(n_sub, nodes, 3).sum(axis=1)
-        d_theta[:] = np.add.reduceat(sums_w, first, axis=0)
-        d_v[:] = np.add.reduceat(sums_f, first, axis=0)
-        return d_theta, d_v
+        xs, ws, bounds = _gauss_tables(nodes)
+        return truth_increments(
+            np.ascontiguousarray(edges[:-1]),
+            np.ascontiguousarray(edges[1:]),
+            first.astype(np.intp),
+            xs,
+            ws,
+            bounds,
+            nodes,
+            adaptive,
+            *self._packed,
+        )
+
+
+@functools.cache
+def _gauss_tables(nodes: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Gauss-Legendre nodes ``xs[n, :n]`` and weights ``ws[n, :n]`` for n = 1 .. nodes, and
+    ``bounds[n]``: the largest ``h Omega`` (sub-interval length times angular rate) for which
+    the n-point rule's error bound ``c_n (h Omega)^2n`` on a sinusoid of frequency ``Omega``,
+    ``c_n = (n!)^4 / ((2n + 1) ((2n)!)^3)``, is at most 1e-17 (a tenth of a unit in the last
+    place)."""
+    xs = np.zeros((nodes + 1, nodes))
+    ws = np.zeros((nodes + 1, nodes))
+    bounds = np.zeros(nodes + 1)
+    for n in range(1, nodes + 1):
+        xs[n, :n], ws[n, :n] = npleg.leggauss(n)
+        c_n = math.factorial(n) ** 4 / ((2 * n + 1) * math.factorial(2 * n) ** 3)
+        bounds[n] = (_ROUNDING / c_n) ** (1.0 / (2 * n))
+    return xs, ws, bounds
+
+
+def _pack(
+    controls: Controls,
+    earth: EarthModel,
+    sp: _Spectral,
+    pos: dict[str, tuple[FloatArray, FloatArray]],
+) -> tuple[Any, ...]:
+    """The truth model as the compiled kernels take it (``linerr.profile._kernels``): the four
+    channels, the position pieces, the earth's constants and ``g_ref``."""
+    chans = (controls.V, controls.gamma, controls.psi, controls.snap)
+    n_max = max(len(c.t0) for c in chans)
+    ch = np.zeros((4, 5, n_max))
+    ch[:, 0, :] = np.inf
+    for i, c in enumerate(chans):
+        for j, arr in enumerate((c.t0, c.T, c.x0, c.r0, c.dr)):
+            ch[i, j, : len(arr)] = arr
+    nch = np.array([len(c.t0) for c in chans], dtype=np.intp)
+    # latitude and altitude series in the power basis of the local y (Horner in the kernel)
+    n_coef = sp.m + 1
+    to_power = np.zeros((n_coef, n_coef))
+    for j in range(n_coef):
+        to_power[: j + 1, j] = npleg.leg2poly(np.eye(n_coef)[j])
+    cols = [sp.mid[:, None], sp.half[:, None]]
+    for name in ("lat", "alt"):
+        starts, coefs = pos[name]
+        cols += [starts[:, None], coefs @ to_power.T]
+    table = np.ascontiguousarray(np.concatenate(cols, axis=1))
+    model = 0.0 if earth.gravity_model == "thesis" else 1.0
+    constants = np.array(
+        [
+            model,
+            earth.a,
+            earth.e2,
+            earth.f,
+            earth.b,
+            earth.rate,
+            earth.g0,
+            earth.g_pole,
+            earth.gm,
+            controls.g_ref,
+        ]
+    )
+    return ch, nch, np.ascontiguousarray(sp.edges), table, sp.m, constants
 
 
 def _radii_lat(lat: FloatArray) -> FloatArray:
@@ -622,23 +737,15 @@ def generate_trajectory(
         )
     n = check_sample_count(controls.t_end, sensor_rate, field="profile duration")
     time = np.arange(n + 1) / float(sensor_rate)
-    st = model.evaluate(time)
+    st = model.samples(time)
     d_theta, d_v = model.increments(time)
     return Trajectory(
         earth=earth,
         sensor_rate=float(sensor_rate),
         time=time,
-        lat=st.lat,
-        lon=st.lon,
-        alt=st.alt,
-        wander=st.wander,
-        vel_n=st.vel_n,
-        quat_nb=st.quat_nb,
-        euler=st.euler,
-        omega_ib_b=st.omega_ib_b,
-        f_b=st.f_b,
         delta_theta=d_theta,
         delta_v=d_v,
+        **st,
         segments=controls.spans,
         model=model,
         profile=profile,

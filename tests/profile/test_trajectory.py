@@ -249,9 +249,9 @@ def test_reference_integration_84min_200hz(earth) -> None:
     assert vel <= 1e-5  # m/s
 
 
-def test_rates_in_chunks_equal_the_full_state() -> None:
-    """TruthModel.rates (chunked past _CHUNK points) gives evaluate's omega_ib_b and f_b bit for
-    bit: the structural modal response relies on it."""
+def test_rates_equal_the_full_state() -> None:
+    """TruthModel.rates (compiled) gives evaluate's omega_ib_b and f_b to rounding past the
+    numpy chunk size: the structural modal response relies on it."""
     import linerr.profile.trajectory as tmod
     from linerr.earth import THESIS_EARTH
     from linerr.profile import generate_trajectory, load_profile
@@ -260,5 +260,6 @@ def test_rates_in_chunks_equal_the_full_state() -> None:
     t = np.linspace(0.0, 600.0, tmod._CHUNK + 12_345)
     w, f = tr.model.rates(t)
     st = tr.evaluate(t)
-    assert np.array_equal(w, st.omega_ib_b)
-    assert np.array_equal(f, st.f_b)
+    # a few units in the last place (tests/profile/test_kernels.py: 8 x 2.2e-16 of the scale)
+    np.testing.assert_allclose(w, st.omega_ib_b, rtol=0, atol=2e-15)  # rad/s, |w| <~ 3.2
+    np.testing.assert_allclose(f, st.f_b, rtol=0, atol=2e-14)  # m/s^2, |f| <~ 35

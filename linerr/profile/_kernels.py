@@ -1,0 +1,475 @@
+"""Compiled truth evaluation (numba): body rate and specific force, and the exact increments.
+
+The same formulas as :meth:`linerr.profile.trajectory.TruthModel.evaluate` (numpy), point by
+point in one pass: the control channels (``Channel.evaluate``), the coordination bank
+(``coordination``), the position, the latitude fold, the earth's rate, transport rate and
+gravity (``linerr.earth`` / ``linerr.frames``) and the attitude (``dcm_from_euler``). The
+operations are those of the numpy code in the same order, except two: the latitude and altitude
+series are summed by Horner's rule in the power basis (the numpy code sums the Legendre basis;
+latitude and altitude then differ by a few units in the last place of the change over a 5 s
+piece, which moves gravity and the transport rate by ~1e-16 relative), and numpy's vectorised
+``arctan2`` and ``tan`` may round differently from the C library. The results agree with the
+numpy evaluation to a few units in the last place; ``tests/profile/test_kernels.py`` checks
+that for both earth models, including a pole crossing.
+
+Packed inputs (see ``linerr.profile.trajectory._pack``):
+
+``ch`` : (4, 5, M) float
+    Channels V, gamma, psi, snap; rows t0, T, x0, r0, dr; ``t0`` padded with +inf.
+``nch`` : (4,) int
+    Pieces of each channel.
+``pos`` : (P, 2 + 2 (m + 2)) float
+    Position pieces: mid, half, then the start value and the ``m + 1`` power-series
+    coefficients (in the piece's local ``y`` in [-1, 1]) of latitude and altitude;
+    ``edges`` (P + 1,) separately.
+``earth`` : (10,) float
+    gravity model (0 thesis, 1 Somigliana), a, e2, f, b, rate, g0, g_pole, gm, then the
+    controls' ``g_ref``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+__all__ = ["truth_increments", "truth_rates", "truth_samples"]
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, inline="always")
+def _find(starts: Array, n: int, t: float, i: int) -> int:
+    """Index of the last ``starts[i] <= t`` (0 if none), searched from the hint ``i``: a few
+    steps for ordered queries, bisection otherwise (the searchsorted-right-minus-one rule)."""
+    if i < 0 or i >= n:
+        i = 0
+    for _ in range(4):
+        if i + 1 < n and starts[i + 1] <= t:
+            i += 1
+        elif i > 0 and starts[i] > t:
+            i -= 1
+        else:
+            return i
+    lo, hi = 0, n  # bisection: first index with starts > t
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if starts[mid] <= t:
+            lo = mid + 1
+        else:
+            hi = mid
+    return max(lo - 1, 0)
+
+
+@njit(cache=True, inline="always")
+def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
+    """Value and first two derivatives of channel ``c`` in its piece ``i`` at ``t``."""
+    tau = t - ch[c, 0, i]
+    r0 = ch[c, 3, i]
+    x = ch[c, 2, i] + r0 * tau
+    x1 = r0
+    x2 = 0.0
+    d = ch[c, 4, i]
+    if d != 0.0:
+        T = ch[c, 1, i]
+        s = tau / T
+        sc = min(max(s, 0.0), 1.0)
+        s2 = sc * sc
+        s3 = s2 * sc
+        integ = s2 * s2 * (2.5 - 3.0 * sc + s2)
+        val = s3 * (10.0 - 15.0 * sc + 6.0 * s2)
+        d1 = 30.0 * s2 * (1.0 - sc) ** 2
+        extra = d * (tau - T) if s > 1.0 else 0.0
+        x = x + (d * T * integ + extra)
+        x1 = x1 + d * val
+        x2 = d * d1 / T if (s > 0.0 and s < 1.0) else 0.0
+    return x, x1, x2
+
+
+@njit(cache=True, inline="always")
+def _wrap(a: float) -> float:
+    """``linerr.attitude.wrap_angle`` of one angle: into (-pi, pi]."""
+    if a > -_PI and a <= _PI:
+        return a
+    w = _PI - (_PI - a) % _TWO_PI
+    if w <= -_PI:
+        w += _TWO_PI
+    return w
+
+
+@njit(cache=True, inline="always")
+def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
+    """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
+    c_lat = 2
+    c_alt = 2 + (m + 2)
+    s_lat = pos[p, c_lat + 1 + m]
+    s_alt = pos[p, c_alt + 1 + m]
+    for j in range(m - 1, -1, -1):
+        s_lat = s_lat * y + pos[p, c_lat + 1 + j]
+        s_alt = s_alt * y + pos[p, c_alt + 1 + j]
+    return pos[p, c_lat] + s_lat, pos[p, c_alt] + s_alt
+
+
+@njit(cache=True, inline="always")
+def _state(
+    t: float,
+    ch: Array,
+    nch: IntArray,
+    idx: IntArray,
+    edges: Array,
+    pos: Array,
+    m: int,
+    earth: Array,
+    full: bool,
+    out: Array,
+) -> None:
+    """Truth at ``t`` into ``out``: omega_ib_b (0:3), f_b (3:6); with ``full`` also vel_n
+    (6:9), roll (9), pitch (10) and heading (11, flipped over a pole, not wrapped). ``idx``
+    holds the piece hints (4 channels, position)."""
+    for c in range(4):
+        idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
+    V, V_d, _ = _channel(ch, 0, idx[0], t)
+    gamma, gamma_d, gamma_dd = _channel(ch, 1, idx[1], t)
+    psi, psi_d, psi_dd = _channel(ch, 2, idx[2], t)
+    snap, snap_d, _ = _channel(ch, 3, idx[3], t)
+    g_ref = earth[9]
+    # coordination bank (controls.coordination)
+    cg = math.cos(gamma)
+    sg = math.sin(gamma)
+    N = V * cg * psi_d
+    D = V * gamma_d + g_ref * cg
+    N_d = V_d * cg * psi_d - V * sg * gamma_d * psi_d + V * cg * psi_dd
+    D_d = V_d * gamma_d + V * gamma_dd - g_ref * sg * gamma_d
+    r2 = N * N + D * D
+    sgn = -1.0 if D < 0.0 else 1.0
+    bank = math.atan2(sgn * N, sgn * D)
+    tiny = (1e-12 * g_ref) ** 2
+    bank_d = (N_d * D - N * D_d) / r2 if r2 > tiny else 0.0
+    roll = bank + snap
+    roll_d = bank_d + snap_d
+    # position (TruthModel.position) and the latitude fold
+    n_pos = edges.shape[0] - 1
+    p = _find(edges, n_pos, t, idx[4])
+    idx[4] = p
+    y = (t - pos[p, 0]) / pos[p, 1]
+    lat_u, alt = _horner2(pos, p, y, m)
+    w = _wrap(lat_u)
+    flip = False
+    lat = w
+    if w > 0.5 * _PI:
+        lat = _PI - w
+        flip = True
+    elif w < -0.5 * _PI:
+        lat = -_PI - w
+        flip = True
+    if flip:
+        psi = psi + _PI
+    cp = math.cos(psi)
+    sp = math.sin(psi)
+    # velocity and its derivative in NED
+    u0 = cg * cp
+    u1 = cg * sp
+    u2 = -sg
+    v0 = V * u0
+    v1 = V * u1
+    v2 = V * u2
+    vg = V * gamma_d
+    vp = V * psi_d
+    a0 = V_d * u0 + vg * (-sg * cp) + vp * (-cg * sp)
+    a1 = V_d * u1 + vg * (-sg * sp) + vp * (cg * cp)
+    a2 = V_d * u2 + vg * (-cg) + vp * 0.0
+    # earth rate, transport rate and gravity (frames.earth_rate_n, transport_rate_n,
+    # EarthModel.radii, gravity_n)
+    sL = math.sin(lat)
+    cL = math.cos(lat)
+    rate = earth[5]
+    wie0 = rate * cL
+    wie2 = -rate * sL
+    a_e, e2 = earth[1], earth[2]
+    wr = math.sqrt(1.0 - e2 * sL**2)
+    R_E = a_e / wr
+    R_N = a_e * (1.0 - e2) / wr**3
+    inv_e = v1 / (R_E + alt)
+    wen0 = inv_e
+    wen1 = -v0 / (R_N + alt)
+    wen2 = -inv_e * math.tan(lat)
+    if earth[0] == 0.0:
+        ratio = alt / a_e
+        w2r = rate**2 * a_e * (1.0 + ratio)
+        g2 = earth[6] * (1.0 - 2.0 * ratio + 3.0 * ratio**2) - w2r * cL**2
+        g0 = -w2r * sL * cL
+    else:
+        b_e, f_e = earth[4], earth[3]
+        s2 = sL**2
+        k = b_e * earth[7] / (a_e * earth[6]) - 1.0
+        gamma0 = earth[6] * (1.0 + k * s2) / math.sqrt(1.0 - e2 * s2)
+        mm = rate**2 * a_e**2 * b_e / earth[8]
+        corr = 1.0 - 2.0 / a_e * (1.0 + f_e + mm - 2.0 * f_e * s2) * alt + 3.0 / a_e**2 * alt**2
+        g2 = gamma0 * corr
+        g0 = 0.0
+    # f_n = accel_n + (2 w_ie + w_en) x v_n - g_n
+    c0 = 2.0 * wie0 + wen0
+    c1 = 2.0 * 0.0 + wen1
+    c2 = 2.0 * wie2 + wen2
+    f0 = a0 + (c1 * v2 - c2 * v1) - g0
+    f1 = a1 + (c2 * v0 - c0 * v2) - 0.0
+    f2 = a2 + (c0 * v1 - c1 * v0) - g2
+    # attitude (dcm_from_euler of roll, gamma, psi) and the body-axis outputs
+    sr = math.sin(roll)
+    cr = math.cos(roll)
+    C00 = cg * cp
+    C01 = sr * sg * cp - cr * sp
+    C02 = cr * sg * cp + sr * sp
+    C10 = cg * sp
+    C11 = sr * sg * sp + cr * cp
+    C12 = cr * sg * sp - sr * cp
+    C20 = -sg
+    C21 = sr * cg
+    C22 = cr * cg
+    out[3] = C00 * f0 + C10 * f1 + C20 * f2
+    out[4] = C01 * f0 + C11 * f1 + C21 * f2
+    out[5] = C02 * f0 + C12 * f1 + C22 * f2
+    e0 = wie0 + wen0
+    e1 = 0.0 + wen1
+    e2n = wie2 + wen2
+    out[0] = (roll_d - psi_d * sg) + (C00 * e0 + C10 * e1 + C20 * e2n)
+    out[1] = (gamma_d * cr + psi_d * sr * cg) + (C01 * e0 + C11 * e1 + C21 * e2n)
+    out[2] = (-gamma_d * sr + psi_d * cr * cg) + (C02 * e0 + C12 * e1 + C22 * e2n)
+    if full:
+        out[6] = v0
+        out[7] = v1
+        out[8] = v2
+        out[9] = roll
+        out[10] = gamma
+        out[11] = psi
+
+
+@njit(cache=True, nogil=True)
+def truth_rates(
+    t: Array, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
+) -> tuple[Array, Array]:
+    """``omega_ib^b`` (rad/s) and ``f^b`` (m/s^2) at the times ``t`` (any order), (n, 3) each."""
+    n = t.shape[0]
+    w = np.empty((n, 3))
+    f = np.empty((n, 3))
+    idx = np.zeros(5, dtype=np.intp)
+    out = np.empty(12)
+    for k in range(n):
+        _state(t[k], ch, nch, idx, edges, pos, m, earth, False, out)
+        w[k, 0] = out[0]
+        w[k, 1] = out[1]
+        w[k, 2] = out[2]
+        f[k, 0] = out[3]
+        f[k, 1] = out[4]
+        f[k, 2] = out[5]
+    return w, f
+
+
+@njit(cache=True, inline="always")
+def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> float:
+    """Start value plus the Legendre series of column block ``col`` of piece ``p``."""
+    acc = 0.0
+    for j in range(m + 1):
+        acc += basis[j] * leg[p, col + 1 + j]
+    return leg[p, col] + acc
+
+
+@njit(cache=True, nogil=True)
+def truth_samples(
+    t: Array,
+    ch: Array,
+    nch: IntArray,
+    edges: Array,
+    pos: Array,
+    m: int,
+    earth: Array,
+    leg: Array,
+) -> Array:
+    """A trajectory's sample fields at ``t``, (n, 19): omega_ib_b (0:3), f_b (3:6), vel_n
+    (6:9), Euler angles roll, pitch, yaw (9:12, wrapped), quat_nb (12:16, w >= 0), lat, lon,
+    alt (16:19) and wander (19). ``leg`` (P, 4 (m + 2)): start values and Legendre coefficients
+    of lat, lon, alt and wander (``TruthModel.position``'s series, summed the same way; the
+    quaternion is ``attitude.quat_from_euler``'s formula)."""
+    n = t.shape[0]
+    res = np.empty((n, 20))
+    idx = np.zeros(5, dtype=np.intp)
+    basis = np.empty(m + 1)
+    out = np.empty(12)
+    stride = m + 2
+    for k in range(n):
+        _state(t[k], ch, nch, idx, edges, pos, m, earth, True, out)
+        for j in range(9):
+            res[k, j] = out[j]
+        roll = _wrap(out[9])
+        pitch = out[10]
+        yaw = _wrap(out[11])
+        res[k, 9] = roll
+        res[k, 10] = pitch
+        res[k, 11] = yaw
+        hr, hp, hy = 0.5 * roll, 0.5 * pitch, 0.5 * yaw
+        sr, cr = math.sin(hr), math.cos(hr)
+        sp, cp = math.sin(hp), math.cos(hp)
+        sy, cy = math.sin(hy), math.cos(hy)
+        qw = cr * cp * cy + sr * sp * sy
+        qx = sr * cp * cy - cr * sp * sy
+        qy = cr * sp * cy + sr * cp * sy
+        qz = cr * cp * sy - sr * sp * cy
+        first = qx if qx != 0.0 else (qy if qy != 0.0 else qz)
+        if qw < 0.0 or (qw == 0.0 and first < 0.0):
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+        res[k, 12] = abs(qw)
+        res[k, 13] = qx
+        res[k, 14] = qy
+        res[k, 15] = qz
+        p = idx[4]
+        y = (t[k] - pos[p, 0]) / pos[p, 1]
+        basis[0] = 1.0
+        if m > 0:
+            basis[1] = y
+        for i in range(2, m + 1):
+            basis[i] = (basis[i - 1] * y * (2 * i - 1) - basis[i - 2] * (i - 1)) / i
+        lat_u = _legendre_series(leg, p, 0, basis, m)
+        lon = _legendre_series(leg, p, stride, basis, m)
+        alt = _legendre_series(leg, p, 2 * stride, basis, m)
+        wander = _legendre_series(leg, p, 3 * stride, basis, m)
+        w = _wrap(lat_u)
+        lat = w
+        flip = False
+        if w > 0.5 * _PI:
+            lat = _PI - w
+            flip = True
+        elif w < -0.5 * _PI:
+            lat = -_PI - w
+            flip = True
+        res[k, 16] = lat
+        res[k, 17] = lon + _PI if flip else lon
+        res[k, 18] = alt
+        res[k, 19] = wander + _PI if flip else wander
+    return res
+
+
+@njit(cache=True, inline="always")
+def _calm_nodes(
+    ch: Array, idx: IntArray, t: float, length: float, nodes: int, bounds: Array, g_ref: float
+) -> int:
+    """Fewest Gauss-Legendre points (at most ``nodes``) that integrate the truth rates over a
+    sub-interval of ``length`` s centred on ``t`` to rounding, or ``nodes``.
+
+    On a sub-interval where every channel holds (constant rates), the integrand is made of sines
+    and cosines of angles that turn at most at ``Omega = |gamma'| + |psi'| + |snap'| + |bank'|``
+    (bank' from the coordination; at least 1e-3 rad/s, far above the earth-rate and transport
+    terms), times slowly varying magnitudes: its 2n-th derivative is bounded by ``Omega^2n``
+    times its scale, so the n-point rule's relative error is at most
+    ``c_n (length Omega)^2n``, ``c_n = (n!)^4 / ((2n + 1) ((2n)!)^3)``; ``bounds[n]`` is the
+    largest ``length * Omega`` with ``c_n (length Omega)^2n <= 1e-17`` (a tenth of a unit in the
+    last place). A blend (a rate changing) anywhere takes ``nodes`` points.
+    """
+    for c in range(4):
+        if ch[c, 4, idx[c]] != 0.0:
+            return nodes
+    V = ch[0, 2, idx[0]] + ch[0, 3, idx[0]] * (t - ch[0, 0, idx[0]])
+    V_d = ch[0, 3, idx[0]]
+    gamma = ch[1, 2, idx[1]] + ch[1, 3, idx[1]] * (t - ch[1, 0, idx[1]])
+    gamma_d = ch[1, 3, idx[1]]
+    psi_d = ch[2, 3, idx[2]]
+    snap_d = ch[3, 3, idx[3]]
+    cg = math.cos(gamma)
+    sg = math.sin(gamma)
+    N = V * cg * psi_d
+    D = V * gamma_d + g_ref * cg
+    N_d = V_d * cg * psi_d - V * sg * gamma_d * psi_d
+    D_d = V_d * gamma_d - g_ref * sg * gamma_d
+    r2 = N * N + D * D
+    bank_d = abs((N_d * D - N * D_d) / r2) if r2 > 0.0 else 0.0
+    omega = max(abs(gamma_d) + abs(psi_d) + abs(snap_d) + bank_d, 1e-3)
+    x = length * omega
+    for n in range(1, nodes):
+        if x <= bounds[n]:
+            return n
+    return nodes
+
+
+@njit(cache=True, nogil=True)
+def truth_increments(
+    a: Array,
+    b: Array,
+    first: IntArray,
+    xs: Array,
+    ws: Array,
+    bounds: Array,
+    nodes: int,
+    adaptive: bool,
+    ch: Array,
+    nch: IntArray,
+    edges: Array,
+    pos: Array,
+    m: int,
+    earth: Array,
+) -> tuple[Array, Array]:
+    """Gauss-Legendre integrals of ``omega_ib^b`` and ``f^b`` over the sub-intervals
+    ``[a[i], b[i]]`` (ordered, each inside one piece of every channel), summed into the sensor
+    intervals: interval ``k`` holds the sub-intervals ``first[k] .. first[k+1] - 1``.
+
+    ``xs[n, :n]``, ``ws[n, :n]`` are the n-point nodes and weights on [-1, 1]. Every
+    sub-interval gets ``nodes`` points, or with ``adaptive`` the fewest that reach rounding
+    (:func:`_calm_nodes`). The sums are those of ``TruthModel.increments`` in numpy, in the
+    same order: node terms ``rate * (half * weight)`` added node by node, then the
+    sub-intervals one by one.
+    """
+    n_int = first.shape[0]
+    n_sub = a.shape[0]
+    dth = np.zeros((n_int, 3))
+    dv = np.zeros((n_int, 3))
+    idx = np.zeros(5, dtype=np.intp)
+    out = np.empty(12)
+    g_ref = earth[9]
+    k = 0
+    for i in range(n_sub):
+        while k + 1 < n_int and first[k + 1] <= i:
+            k += 1
+        half = 0.5 * (b[i] - a[i])
+        mid = 0.5 * (a[i] + b[i])
+        n = nodes
+        if adaptive:
+            for c in range(4):
+                idx[c] = _find(ch[c, 0], nch[c], mid, idx[c])
+            n = _calm_nodes(ch, idx, mid, b[i] - a[i], nodes, bounds, g_ref)
+        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+        for q in range(n):
+            _state(mid + half * xs[n, q], ch, nch, idx, edges, pos, m, earth, False, out)
+            wt = half * ws[n, q]
+            if q == 0:
+                s0 = out[0] * wt
+                s1 = out[1] * wt
+                s2 = out[2] * wt
+                s3 = out[3] * wt
+                s4 = out[4] * wt
+                s5 = out[5] * wt
+            else:
+                s0 += out[0] * wt
+                s1 += out[1] * wt
+                s2 += out[2] * wt
+                s3 += out[3] * wt
+                s4 += out[4] * wt
+                s5 += out[5] * wt
+        if i == first[k]:
+            dth[k, 0] = s0
+            dth[k, 1] = s1
+            dth[k, 2] = s2
+            dv[k, 0] = s3
+            dv[k, 1] = s4
+            dv[k, 2] = s5
+        else:
+            dth[k, 0] += s0
+            dth[k, 1] += s1
+            dth[k, 2] += s2
+            dv[k, 0] += s3
+            dv[k, 1] += s4
+            dv[k, 2] += s5
+    return dth, dv
