@@ -348,7 +348,7 @@ class TruthModel:
         from linerr.profile._kernels import truth_samples
 
         tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
-        res = truth_samples(tt, *self._packed, self._legendre)
+        res = truth_samples(*(tt, *self._packed, self._legendre))
         return {
             "lat": res[:, 16],
             "lon": res[:, 17],
