@@ -55,6 +55,9 @@ __all__ = [
 ]
 
 FloatArray = npt.NDArray[np.float64]
+_Packed = tuple[FloatArray, npt.NDArray[np.intp], FloatArray, FloatArray, int, FloatArray]
+"""The truth model as the compiled kernels take it (channels, their lengths, position edges,
+position table, series degree, earth constants; see :mod:`linerr.profile._kernels`)."""
 
 POSITION_NODES = 12  # Gauss-Legendre nodes per position piece
 POSITION_STEP = 5.0  # s, longest position piece
@@ -206,7 +209,7 @@ class TruthModel:
     lon0: float
     _spec: _Spectral = field(repr=False, compare=False)
     _pos: dict[str, tuple[FloatArray, FloatArray]] = field(repr=False, compare=False)
-    _packed: tuple[Any, ...] = field(repr=False, compare=False, default=())
+    _packed: _Packed = field(repr=False, compare=False, default=None)  # type: ignore[assignment]
     _legendre: FloatArray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
 
     @classmethod
@@ -348,7 +351,7 @@ class TruthModel:
         from linerr.profile._kernels import truth_samples
 
         tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
-        res = truth_samples(*(tt, *self._packed, self._legendre))
+        res = truth_samples(tt, *self._packed, self._legendre)
         return {
             "lat": res[:, 16],
             "lon": res[:, 17],
