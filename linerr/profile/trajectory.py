@@ -507,7 +507,7 @@ def _pack(
     earth: EarthModel,
     sp: _Spectral,
     pos: dict[str, tuple[FloatArray, FloatArray]],
-) -> tuple[Any, ...]:
+) -> _Packed:
     """The truth model as the compiled kernels take it (``linerr.profile._kernels``): the four
     channels, the position pieces, the earth's constants and ``g_ref``."""
     chans = (controls.V, controls.gamma, controls.psi, controls.snap)
