@@ -141,8 +141,8 @@ def _quantity(
         raise _fail(where, full, f"must be a quantity string such as {default!r}, got {text!r}")
     try:
         value = parse_quantity(text, kind, field=full)
-    except LinerrError as exc:
-        raise _fail(where, full, str(exc)) from None
+    except LinerrError as exc:  # its message starts with the key path already
+        raise ScenarioError(f"{where}: {exc}" if where else str(exc)) from None
     if positive and not value > 0.0:
         raise _fail(where, full, f"must be positive, got {text!r}")
     return value
@@ -272,9 +272,8 @@ def _parse_limits(raw: Any, where: str) -> tuple[Limit, ...]:
         if limit.floor < 0.0:
             raise _fail(where, f"{path}.floor", f"must not be negative, got {entry['floor']!r}")
         if limit.start < 0.0 or limit.end <= limit.start:
-            raise _fail(
-                where, path, f"time window [{limit.start}, {limit.end}] s is empty or negative"
-            )
+            window = f"[{entry.get('start', 0)!r}, {entry.get('end', 'the end')!r}]"
+            raise _fail(where, path, f"time window {window} (start, end) is empty or negative")
         limits.append(limit)
     return tuple(limits)
 

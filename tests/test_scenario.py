@@ -155,7 +155,7 @@ def test_bad_scenario_names_key_path(path: str, value: Any, match: str) -> None:
     raw = with_change(path, value)
     if path == "limits[1].start":  # a window that ends before it starts
         raw["limits"][1]["end"] = "5 min"
-        match = r"limits\[1\]: time window \[600.0, 300.0\] s is empty"
+        match = r"limits\[1\]: time window \['10 min', '5 min'\] \(start, end\) is empty"
     with pytest.raises(ScenarioError, match=match):
         parse_scenario(raw, source="bad.toml")
 
@@ -371,3 +371,23 @@ def test_bad_gravity_table_fails_at_load(table: dict[str, Any], match: str) -> N
     raw["gravity"] = table
     with pytest.raises(LinerrError, match=match):
         parse_scenario(raw, source="my.toml")
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "key"),
+    [
+        ("limits[1].max", "3 ft", "limits[1].max"),
+        ("analysis.nav_rate", "5 m", "analysis.nav_rate"),
+        ("analysis.duration", "20", "analysis.duration"),
+        ("limits[0].floor", "0.1 nmi/hr", "limits[0].floor"),
+    ],
+)
+def test_messages_name_the_key_once_and_quote_the_value(path: str, value: Any, key: str) -> None:
+    """'limits[1].max: limits[1].max: ...' said the key path twice (issue 17 item 2)."""
+    raw = with_change(path, value)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(raw, source="bad.toml")
+    message = str(info.value)
+    assert message.startswith(f"bad.toml: {key}: ")
+    assert message.count(key) == 1
+    assert f'"{value}"' in message

@@ -28,9 +28,16 @@ from pathlib import Path
 
 TABLE = Path(__file__).resolve().parent.parent / "linerr" / "_unit_table.py"
 
-# Units linerr converts to or from in its outputs (budget tables, reports, messages), beyond the
-# ones the data files and the module constants name.
-OUTPUT_UNITS = ("ft", "ft/s", "ft/s^2", "nmi", "nmi/hr", "deg", "deg/s", "deg/hr", "m", "m/s", "s")
+# Units linerr converts to or from in its outputs (budget tables, reports, messages), and the
+# common data-sheet and duration units a user's scenario is likely to type, beyond the ones the
+# data files and the module constants name (any other unit still works, through pint).
+OUTPUT_UNITS = (
+    *("ft", "ft/s", "ft/s^2", "nmi", "nmi/hr", "deg", "deg/s", "deg/hr", "m", "m/s", "s"),
+    *("ms", "us", "min", "h", "hr", "hour", "hours", "day", "days", "km", "kn", "knot", "mi"),
+    *("kHz", "rad/s", "mrad", "urad", "arcmin", "ppb", "dph", "meru", "eru", "km/h"),
+    *("ug", "mg", "g", "m/s^2", "ug/g^2", "ug/g", "deg/hr/g", "deg/hr/g^2", "arcsec/pulse"),
+    *("deg/sqrt(hr)", "deg/hr/sqrt(Hz)", "m/s/sqrt(hr)", "ug/sqrt(Hz)", "ft/s/sqrt(hr)"),
+)
 
 
 @contextmanager

@@ -122,7 +122,13 @@ def _parse_value(text: Any, quantity: str, kind: str, sensor: str, path: str) ->
             if rate <= 0.0:
                 raise ScenarioError(f"{path}: pulse rate must be > 0, got {text!r}") from None
             return 1.0 / rate
-    return parse_quantity(text, quantity, field=path)
+    value = parse_quantity(text, quantity, field=path)
+    if value < 0.0:  # said here, where the value as typed is known
+        raise ScenarioError(
+            f"{path}: {text!r} is negative; a tolerance is a magnitude (>= 0), give the "
+            "direction in the sign (sensors.signs)"
+        )
+    return value
 
 
 def _correlation_time(
@@ -169,7 +175,8 @@ def _term_values(
     correlation times (s; empty for a term that is not Gauss-Markov)."""
     spec = term_spec(sensor, term, where=path.rsplit(".", 2)[0])
     keys = spec.axis_keys
-    if not isinstance(raw, Mapping):
+    scalar = not isinstance(raw, Mapping)  # one value for every axis: its path as typed
+    if scalar:
         raw = {"all": raw}
     tau = _correlation_time(spec.kind, keys, raw, path)
     out: dict[str, tuple[float, str]] = {}
@@ -190,7 +197,8 @@ def _term_values(
     order = (["all"] if "all" in raw else []) + [k for k in keys if k in raw]
     for key in order:
         text = raw[key]
-        value = _parse_value(text, spec.quantity, spec.kind, sensor, f"{path}.{key}")
+        at = path if scalar else f"{path}.{key}"
+        value = _parse_value(text, spec.quantity, spec.kind, sensor, at)
         unit = _unit_of(text) or spec.display_unit
         targets = keys if key == "all" else (key,)
         for axis_key in targets:

@@ -144,14 +144,19 @@ def test_toml_file_path(tmp_path):
 
 
 def test_toml_negative_tolerance():
-    with pytest.raises(LinerrError, match=r"sensors\.gyro\.bias\.x: negative tolerance"):
+    """Refused naming the key once and the value as typed (not its SI value)."""
+    with pytest.raises(
+        LinerrError, match=r"^sensors\.gyro\.bias\.x: '-0\.01 deg/hr' is negative; a tolerance"
+    ):
         load_sensor_set({"gyro": {"bias": {"x": "-0.01 deg/hr"}}})
+    with pytest.raises(LinerrError, match=r"^sensors\.gyro\.bias: '-1 deg/hr' is negative"):
+        load_sensor_set({"gyro": {"bias": "-1 deg/hr"}})
 
 
 def test_toml_wrong_unit_dimension():
     with pytest.raises(UnitError, match=r"sensors\.gyro\.bias\.x.*expected angular_rate"):
         load_sensor_set({"gyro": {"bias": {"x": "50 ug"}}})
-    with pytest.raises(UnitError, match=r"sensors\.accel\.quantization\.all"):
+    with pytest.raises(UnitError, match=r"sensors\.accel\.quantization: "):
         load_sensor_set({"accel": {"quantization": "1.57 arcsec"}})
 
 
@@ -197,7 +202,7 @@ def test_toml_unknown_set_and_bad_tables(tmp_path):
 
 
 def test_where_prefix_in_messages():
-    with pytest.raises(LinerrError, match=r"^thesis\.toml: sensors\.gyro\.bias\.x: negative"):
+    with pytest.raises(LinerrError, match=r"^thesis\.toml: sensors\.gyro\.bias\.x: '-1 deg/hr' is"):
         load_sensor_set({"gyro": {"bias": {"x": "-1 deg/hr"}}}, where="thesis.toml: sensors")
 
 
