@@ -390,3 +390,28 @@ def test_cheap_commands_do_not_import_heavy_packages(args: list[str]) -> None:
     assert result["code"] in (0, None), proc.stdout
     loaded = [m for m in result["modules"] if any(m == h or m.startswith(h + ".") for h in HEAVY)]
     assert loaded == []
+
+
+def test_scenario_check_prints_every_effective_value(tmp_path: Path) -> None:
+    """Typed values as typed, defaults marked, the sensor set expanded in data-sheet units."""
+    path = tmp_path / "s.toml"
+    path.write_text(
+        '[profile]\npreset = "thesis"\n[sensors]\nset = "thesis-laser"\n'
+        '[sensors.gyro.bias]\nx = "0.02 deg/hr"\n'
+        '[analysis]\nduration = "20 min"\nnav_rate = "10 Hz"\n'
+        '[[limits]]\noutput = "v_north"\nmax = "3 ft/s"\nstart = "1 min"\n'
+    )
+    code, out = run("scenario", "check", str(path))
+    assert code == 0, out
+    lines = out.splitlines()
+    assert 'analysis   duration = "20 min"' in lines
+    assert '           nav_rate = "10 Hz"' in lines
+    assert '           sensor_rate = "50 Hz"  (default)' in lines
+    assert "           seed = 1979  (default)" in lines
+    assert 'limits     [0] v_north: max = "3 ft/s", start = "1 min"' in lines
+    assert '           x = "0.02 deg/hr"' in lines  # the override, in its own unit
+    assert '           z = "0.01 deg/hr"' in lines  # the set's value for the other axes
+    assert '           x = "1.57 arcsec"' in lines  # every term of the set, expanded
+    assert lines[-1] == "ok"
+    code, out = run("scenario", "check")
+    assert "analysis   duration = the profile's own length, 1800 s  (default)" in out
