@@ -35,7 +35,15 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["truth_increments", "truth_rates", "truth_samples"]
+__all__ = [
+    "quadrature_points",
+    "sample_fields",
+    "sum_increments",
+    "truth_increments",
+    "truth_points",
+    "truth_rates",
+    "truth_samples",
+]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -44,7 +52,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _find(starts: Array, n: int, t: float, i: int) -> int:
     """Index of the last ``starts[i] <= t`` (0 if none), searched from the hint ``i``: a few
     steps for ordered queries, bisection otherwise (the searchsorted-right-minus-one rule)."""
@@ -67,7 +75,7 @@ def _find(starts: Array, n: int, t: float, i: int) -> int:
     return max(lo - 1, 0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
     """Value and first two derivatives of channel ``c`` in its piece ``i`` at ``t``."""
     tau = t - ch[c, 0, i]
@@ -92,7 +100,7 @@ def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
     return x, x1, x2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wrap(a: float) -> float:
     """``linerr.attitude.wrap_angle`` of one angle: into (-pi, pi]."""
     if a > -_PI and a <= _PI:
@@ -103,7 +111,7 @@ def _wrap(a: float) -> float:
     return w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
     """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
     c_lat = 2
@@ -251,27 +259,33 @@ def _state(
 
 
 @njit(cache=True, nogil=True)
+def truth_points(
+    t: Array, full: bool, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
+) -> Array:
+    """The truth at the times ``t`` (any order): (n, 12) with :func:`_state`'s columns (the
+    first 6 without ``full``). The one kernel that evaluates the truth, so numba compiles that
+    code once (the others prepare the points and sum the results)."""
+    n = t.shape[0]
+    width = 12 if full else 6
+    res = np.empty((n, width))
+    idx = np.zeros(5, dtype=np.intp)
+    out = np.empty(12)
+    for k in range(n):
+        _state(t[k], ch, nch, idx, edges, pos, m, earth, full, out)
+        for j in range(width):
+            res[k, j] = out[j]
+    return res
+
+
 def truth_rates(
     t: Array, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
 ) -> tuple[Array, Array]:
     """``omega_ib^b`` (rad/s) and ``f^b`` (m/s^2) at the times ``t`` (any order), (n, 3) each."""
-    n = t.shape[0]
-    w = np.empty((n, 3))
-    f = np.empty((n, 3))
-    idx = np.zeros(5, dtype=np.intp)
-    out = np.empty(12)
-    for k in range(n):
-        _state(t[k], ch, nch, idx, edges, pos, m, earth, False, out)
-        w[k, 0] = out[0]
-        w[k, 1] = out[1]
-        w[k, 2] = out[2]
-        f[k, 0] = out[3]
-        f[k, 1] = out[4]
-        f[k, 2] = out[5]
-    return w, f
+    res = truth_points(t, False, ch, nch, edges, pos, m, earth)
+    return res[:, 0:3], res[:, 3:6]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> float:
     """Start value plus the Legendre series of column block ``col`` of piece ``p``."""
     acc = 0.0
@@ -281,37 +295,28 @@ def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> floa
 
 
 @njit(cache=True, nogil=True)
-def truth_samples(
-    t: Array,
-    ch: Array,
-    nch: IntArray,
-    edges: Array,
-    pos: Array,
-    m: int,
-    earth: Array,
-    leg: Array,
-) -> Array:
-    """A trajectory's sample fields at ``t``, (n, 19): omega_ib_b (0:3), f_b (3:6), vel_n
-    (6:9), Euler angles roll, pitch, yaw (9:12, wrapped), quat_nb (12:16, w >= 0), lat, lon,
-    alt (16:19) and wander (19). ``leg`` (P, 4 (m + 2)): start values and Legendre coefficients
-    of lat, lon, alt and wander (``TruthModel.position``'s series, summed the same way; the
-    quaternion is ``attitude.quat_from_euler``'s formula)."""
+def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: Array) -> Array:
+    """A trajectory's sample fields from :func:`truth_points` (``full``) at ``t``, (n, 20):
+    omega_ib_b (0:3), f_b (3:6), vel_n (6:9), Euler angles roll, pitch, yaw (9:12, wrapped),
+    quat_nb (12:16, w >= 0), lat, lon, alt (16:19) and wander (19). ``leg`` (P, 4 (m + 2)):
+    start values and Legendre coefficients of lat, lon, alt and wander
+    (``TruthModel.position``'s series, summed the same way; the quaternion is
+    ``attitude.quat_from_euler``'s formula)."""
     n = t.shape[0]
-    res = np.empty((n, 20))
-    idx = np.zeros(5, dtype=np.intp)
+    out = np.empty((n, 20))
     basis = np.empty(m + 1)
-    out = np.empty(12)
     stride = m + 2
+    n_pos = edges.shape[0] - 1
+    p = 0
     for k in range(n):
-        _state(t[k], ch, nch, idx, edges, pos, m, earth, True, out)
         for j in range(9):
-            res[k, j] = out[j]
-        roll = _wrap(out[9])
-        pitch = out[10]
-        yaw = _wrap(out[11])
-        res[k, 9] = roll
-        res[k, 10] = pitch
-        res[k, 11] = yaw
+            out[k, j] = res[k, j]
+        roll = _wrap(res[k, 9])
+        pitch = res[k, 10]
+        yaw = _wrap(res[k, 11])
+        out[k, 9] = roll
+        out[k, 10] = pitch
+        out[k, 11] = yaw
         hr, hp, hy = 0.5 * roll, 0.5 * pitch, 0.5 * yaw
         sr, cr = math.sin(hr), math.cos(hr)
         sp, cp = math.sin(hp), math.cos(hp)
@@ -323,11 +328,11 @@ def truth_samples(
         first = qx if qx != 0.0 else (qy if qy != 0.0 else qz)
         if qw < 0.0 or (qw == 0.0 and first < 0.0):
             qw, qx, qy, qz = -qw, -qx, -qy, -qz
-        res[k, 12] = abs(qw)
-        res[k, 13] = qx
-        res[k, 14] = qy
-        res[k, 15] = qz
-        p = idx[4]
+        out[k, 12] = abs(qw)
+        out[k, 13] = qx
+        out[k, 14] = qy
+        out[k, 15] = qz
+        p = _find(edges, n_pos, t[k], p)
         y = (t[k] - pos[p, 0]) / pos[p, 1]
         basis[0] = 1.0
         if m > 0:
@@ -347,14 +352,29 @@ def truth_samples(
         elif w < -0.5 * _PI:
             lat = -_PI - w
             flip = True
-        res[k, 16] = lat
-        res[k, 17] = lon + _PI if flip else lon
-        res[k, 18] = alt
-        res[k, 19] = wander + _PI if flip else wander
-    return res
+        out[k, 16] = lat
+        out[k, 17] = lon + _PI if flip else lon
+        out[k, 18] = alt
+        out[k, 19] = wander + _PI if flip else wander
+    return out
 
 
-@njit(cache=True, inline="always")
+def truth_samples(
+    t: Array,
+    ch: Array,
+    nch: IntArray,
+    edges: Array,
+    pos: Array,
+    m: int,
+    earth: Array,
+    leg: Array,
+) -> Array:
+    """A trajectory's sample fields at ``t``, (n, 20), columns as :func:`sample_fields`."""
+    res = truth_points(t, True, ch, nch, edges, pos, m, earth)
+    return sample_fields(t, res, edges, pos, m, leg)
+
+
+@njit(cache=True)
 def _calm_nodes(
     ch: Array, idx: IntArray, t: float, length: float, nodes: int, bounds: Array, g_ref: float
 ) -> int:
@@ -396,6 +416,100 @@ def _calm_nodes(
 
 
 @njit(cache=True, nogil=True)
+def quadrature_points(
+    a: Array,
+    b: Array,
+    xs: Array,
+    ws: Array,
+    bounds: Array,
+    nodes: int,
+    adaptive: bool,
+    ch: Array,
+    nch: IntArray,
+    earth: Array,
+) -> tuple[Array, Array, IntArray]:
+    """Gauss-Legendre points of the sub-intervals ``[a[i], b[i]]``: their times, the weights
+    ``half * w`` and the point count of each sub-interval (``nodes``, or with ``adaptive`` the
+    fewest that reach rounding, :func:`_calm_nodes`)."""
+    n_sub = a.shape[0]
+    counts = np.empty(n_sub, dtype=np.intp)
+    idx = np.zeros(5, dtype=np.intp)
+    g_ref = earth[9]
+    total = 0
+    for i in range(n_sub):
+        n = nodes
+        if adaptive:
+            mid = 0.5 * (a[i] + b[i])
+            for c in range(4):
+                idx[c] = _find(ch[c, 0], nch[c], mid, idx[c])
+            n = _calm_nodes(ch, idx, mid, b[i] - a[i], nodes, bounds, g_ref)
+        counts[i] = n
+        total += n
+    tq = np.empty(total)
+    wq = np.empty(total)
+    j = 0
+    for i in range(n_sub):
+        half = 0.5 * (b[i] - a[i])
+        mid = 0.5 * (a[i] + b[i])
+        n = counts[i]
+        for q in range(n):
+            tq[j] = mid + half * xs[n, q]
+            wq[j] = half * ws[n, q]
+            j += 1
+    return tq, wq, counts
+
+
+@njit(cache=True, nogil=True)
+def sum_increments(
+    rates: Array, wq: Array, counts: IntArray, first: IntArray
+) -> tuple[Array, Array]:
+    """Sum ``rates * weight`` node by node into each sub-interval, then the sub-intervals one
+    by one into the sensor intervals (interval ``k`` holds the sub-intervals
+    ``first[k] .. first[k+1] - 1``): the order of ``TruthModel.increments``'s numpy sums."""
+    n_int = first.shape[0]
+    n_sub = counts.shape[0]
+    dth = np.zeros((n_int, 3))
+    dv = np.zeros((n_int, 3))
+    k = 0
+    j = 0
+    for i in range(n_sub):
+        while k + 1 < n_int and first[k + 1] <= i:
+            k += 1
+        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+        for q in range(counts[i]):
+            wt = wq[j]
+            if q == 0:
+                s0 = rates[j, 0] * wt
+                s1 = rates[j, 1] * wt
+                s2 = rates[j, 2] * wt
+                s3 = rates[j, 3] * wt
+                s4 = rates[j, 4] * wt
+                s5 = rates[j, 5] * wt
+            else:
+                s0 += rates[j, 0] * wt
+                s1 += rates[j, 1] * wt
+                s2 += rates[j, 2] * wt
+                s3 += rates[j, 3] * wt
+                s4 += rates[j, 4] * wt
+                s5 += rates[j, 5] * wt
+            j += 1
+        if i == first[k]:
+            dth[k, 0] = s0
+            dth[k, 1] = s1
+            dth[k, 2] = s2
+            dv[k, 0] = s3
+            dv[k, 1] = s4
+            dv[k, 2] = s5
+        else:
+            dth[k, 0] += s0
+            dth[k, 1] += s1
+            dth[k, 2] += s2
+            dv[k, 0] += s3
+            dv[k, 1] += s4
+            dv[k, 2] += s5
+    return dth, dv
+
+
 def truth_increments(
     a: Array,
     b: Array,
@@ -414,62 +528,8 @@ def truth_increments(
 ) -> tuple[Array, Array]:
     """Gauss-Legendre integrals of ``omega_ib^b`` and ``f^b`` over the sub-intervals
     ``[a[i], b[i]]`` (ordered, each inside one piece of every channel), summed into the sensor
-    intervals: interval ``k`` holds the sub-intervals ``first[k] .. first[k+1] - 1``.
-
-    ``xs[n, :n]``, ``ws[n, :n]`` are the n-point nodes and weights on [-1, 1]. Every
-    sub-interval gets ``nodes`` points, or with ``adaptive`` the fewest that reach rounding
-    (:func:`_calm_nodes`). The sums are those of ``TruthModel.increments`` in numpy, in the
-    same order: node terms ``rate * (half * weight)`` added node by node, then the
-    sub-intervals one by one.
-    """
-    n_int = first.shape[0]
-    n_sub = a.shape[0]
-    dth = np.zeros((n_int, 3))
-    dv = np.zeros((n_int, 3))
-    idx = np.zeros(5, dtype=np.intp)
-    out = np.empty(12)
-    g_ref = earth[9]
-    k = 0
-    for i in range(n_sub):
-        while k + 1 < n_int and first[k + 1] <= i:
-            k += 1
-        half = 0.5 * (b[i] - a[i])
-        mid = 0.5 * (a[i] + b[i])
-        n = nodes
-        if adaptive:
-            for c in range(4):
-                idx[c] = _find(ch[c, 0], nch[c], mid, idx[c])
-            n = _calm_nodes(ch, idx, mid, b[i] - a[i], nodes, bounds, g_ref)
-        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
-        for q in range(n):
-            _state(mid + half * xs[n, q], ch, nch, idx, edges, pos, m, earth, False, out)
-            wt = half * ws[n, q]
-            if q == 0:
-                s0 = out[0] * wt
-                s1 = out[1] * wt
-                s2 = out[2] * wt
-                s3 = out[3] * wt
-                s4 = out[4] * wt
-                s5 = out[5] * wt
-            else:
-                s0 += out[0] * wt
-                s1 += out[1] * wt
-                s2 += out[2] * wt
-                s3 += out[3] * wt
-                s4 += out[4] * wt
-                s5 += out[5] * wt
-        if i == first[k]:
-            dth[k, 0] = s0
-            dth[k, 1] = s1
-            dth[k, 2] = s2
-            dv[k, 0] = s3
-            dv[k, 1] = s4
-            dv[k, 2] = s5
-        else:
-            dth[k, 0] += s0
-            dth[k, 1] += s1
-            dth[k, 2] += s2
-            dv[k, 0] += s3
-            dv[k, 1] += s4
-            dv[k, 2] += s5
-    return dth, dv
+    intervals: :func:`quadrature_points`, :func:`truth_points`, :func:`sum_increments`.
+    ``xs[n, :n]``, ``ws[n, :n]`` are the n-point nodes and weights on [-1, 1]."""
+    tq, wq, counts = quadrature_points(a, b, xs, ws, bounds, nodes, adaptive, ch, nch, earth)
+    rates = truth_points(tq, False, ch, nch, edges, pos, m, earth)
+    return sum_increments(rates, wq, counts, first)

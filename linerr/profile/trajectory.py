@@ -328,7 +328,7 @@ class TruthModel:
         """
         from linerr.profile._kernels import truth_rates
 
-        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
+        tt = np.array(t, dtype=float).reshape(-1)  # a writable copy: one compiled kernel
         return truth_rates(tt, *self._packed)
 
     def samples(self, t: npt.ArrayLike) -> dict[str, FloatArray]:
@@ -350,7 +350,7 @@ class TruthModel:
         """
         from linerr.profile._kernels import truth_samples
 
-        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1))
+        tt = np.array(t, dtype=float).reshape(-1)  # a writable copy: one compiled kernel
         res = truth_samples(tt, *self._packed, self._legendre)
         return {
             "lat": res[:, 16],
