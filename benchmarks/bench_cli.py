@@ -63,7 +63,7 @@ def _budget_fresh() -> None:
     budget_fresh_cache()
 
 
-_budget_fresh.repeat = 3  # type: ignore[attr-defined]
+_budget_fresh.repeat = 1  # type: ignore[attr-defined]  # one fresh compile (~10-60 s)
 _budget_fresh.warmup = 0  # type: ignore[attr-defined]
 
 BENCHMARKS: dict[str, Callable[[], None]] = {
