@@ -24,7 +24,16 @@ START = "<!-- perf-table:start -->"
 END = "<!-- perf-table:end -->"
 
 ROWS: tuple[tuple[str, str], ...] = (
+    ("cli_baseline_process", 'process baseline: `python -c "import numpy"`'),
+    ("cli_help", "`linerr --help`, whole process"),
+    ("cli_scenario_check", "`linerr scenario check`, whole process"),
+    ("cli_budget", "`linerr budget`, whole process, numba cache warm"),
+    ("cli_budget_fresh_cache", "`linerr budget`, whole process, empty numba cache"),
     ("trajectory_30min_50hz", "trajectory + exact increments, 30 min, 50 Hz"),
+    (
+        "trajectory_30min_50hz_controls_known",
+        "trajectory, 30 min, control channels already built in the process",
+    ),
     ("budget_30min", "full linear budget (every source + covariance), 30 min"),
     ("budget_84min", "full linear budget, 84 min"),
     ("simulate_30min_thesis", "one nonlinear 30-min run, every sensor term"),
