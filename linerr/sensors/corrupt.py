@@ -54,7 +54,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from linerr.errors import LinerrError
 from linerr.sensors.draw import Draw
-from linerr.sensors.markov import markov_samples
 from linerr.sensors.spec import SensorSet
 
 __all__ = ["corrupt_increments"]
@@ -211,6 +210,8 @@ def _markov(
             f"corrupt_increments: {label} bias instability is on; pass an explicit rng "
             f"(numpy.random.Generator)"
         )
+    from linerr.sensors.markov import markov_samples  # numba: only where a draw is made
+
     beta = np.exp(-dt / tau)
     return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), rng.standard_normal((n, 3)))
 
