@@ -346,7 +346,7 @@ def test_bias_instability_in_a_set_and_round_trip():
         ({"all": "0.5 deg/hr", "correlation_time": "300"}, "correlation_time"),
         ({"all": "0.5 deg/hr", "correlation_time": "300 m"}, "correlation_time"),
         ({"all": "0.5", "correlation_time": "300 s"}, r"bias_instability\.all"),
-        ({"all": "-0.5 deg/hr", "correlation_time": "300 s"}, "negative tolerance"),
+        ({"all": "-0.5 deg/hr", "correlation_time": "300 s"}, r"'-0\.5 deg/hr' is negative"),
         ({"all": "0.5 deg/hr", "correlation_time": {"q": "3 s"}}, r'unknown axis "q"'),
     ],
 )
