@@ -29,15 +29,18 @@ altitude at the end of a climb, peak load factor of a pull-up) at build time.
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import brentq, minimize_scalar
 
 from linerr.profile.atmosphere import speed_from_mach
+from linerr.profile.brent import find_root, maximize_bounded
 from linerr.profile.segments import (
     DEFAULTS,
     LOAD_FACTOR_LIMIT,
@@ -118,7 +121,10 @@ class Channel:
     def from_pieces(cls, pieces: list[tuple[float, float, float, float, float]]) -> Channel:
         """Build from ``(t0, T, x0, r0, r1)`` tuples."""
         arr = np.array(pieces, dtype=float).reshape(-1, 5)
-        return cls(t0=arr[:, 0], T=arr[:, 1], x0=arr[:, 2], r0=arr[:, 3], dr=arr[:, 4] - arr[:, 3])
+        cols = [arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], arr[:, 4] - arr[:, 3]]
+        for col in cols:  # built controls are shared (build_controls remembers them)
+            col.flags.writeable = False
+        return cls(t0=cols[0], T=cols[1], x0=cols[2], r0=cols[3], dr=cols[4])
 
     @property
     def breaks(self) -> FloatArray:
@@ -161,6 +167,51 @@ class Channel:
             x2[m] = np.where(inside, d * d1 / T, 0.0)
             x3[m] = np.where(inside, d * d2 / (T * T), 0.0)
         return x, x1, x2, x3
+
+    def value_rate(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Value and first derivative at ``t``: :meth:`evaluate`'s first two outputs, the same
+        floats, without the higher derivatives (the control builder's checks need no more)."""
+        tt = np.asarray(t, dtype=float)
+        idx = np.clip(np.searchsorted(self.t0, tt, side="right") - 1, 0, len(self.t0) - 1)
+        tau = tt - self.t0[idx]
+        r0 = self.r0[idx]
+        x = self.x0[idx] + r0 * tau
+        x1 = r0.copy()
+        dr = self.dr[idx]
+        m = dr != 0.0
+        if np.any(m):
+            d = dr[m]
+            T = self.T[idx[m]]
+            tm = tau[m]
+            s = tm / T
+            sc = np.clip(s, 0.0, 1.0)
+            s2 = sc * sc
+            x[m] += d * T * (s2 * s2 * (2.5 - 3.0 * sc + s2)) + np.where(s > 1.0, d * (tm - T), 0.0)
+            x1[m] += d * (s2 * sc * (10.0 - 15.0 * sc + 6.0 * s2))
+        return x, x1
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Value and first derivative at one time, in Python floats (the same operations as
+        :meth:`evaluate`: for the single-point searches of the control builder)."""
+        t0 = self._starts
+        i = min(max(bisect.bisect_right(t0, t) - 1, 0), len(t0) - 1)
+        tau = t - t0[i]
+        r0 = float(self.r0[i])
+        x = float(self.x0[i]) + r0 * tau
+        x1 = r0
+        d = float(self.dr[i])
+        if d != 0.0:
+            T = float(self.T[i])
+            s = tau / T
+            sc = min(max(s, 0.0), 1.0)
+            s2 = sc * sc
+            x += d * T * (s2 * s2 * (2.5 - 3.0 * sc + s2)) + (d * (tau - T) if s > 1.0 else 0.0)
+            x1 += d * (s2 * sc * (10.0 - 15.0 * sc + 6.0 * s2))
+        return x, x1
+
+    @functools.cached_property
+    def _starts(self) -> list[float]:
+        return [float(v) for v in self.t0]
 
 
 class _ChannelBuilder:
@@ -385,6 +436,30 @@ class Controls:
             normal=normal,
         )
 
+    def loads(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Load factor, in-plane normal load factor and lateral acceleration at ``t``.
+
+        :meth:`evaluate`'s ``load_factor`` and ``normal`` (the same floats) and
+        ``V cos(gamma) psi'`` (m/s^2), from the speed, flight-path and heading channels alone.
+        """
+        V, _ = self.V.value_rate(t)
+        gamma, gamma_d = self.gamma.value_rate(t)
+        _, psi_d = self.psi.value_rate(t)
+        cg = np.cos(gamma)
+        N = V * cg * psi_d
+        D = V * gamma_d + self.g_ref * cg
+        return np.sqrt(N * N + D * D) / self.g_ref, D / self.g_ref, N
+
+    def load_factor_at(self, t: float) -> float:
+        """:meth:`evaluate`'s ``load_factor`` at one time (Python floats)."""
+        V, _ = self.V.at(t)
+        gamma, gamma_d = self.gamma.at(t)
+        _, psi_d = self.psi.at(t)
+        cg = math.cos(gamma)
+        N = V * cg * psi_d
+        D = V * gamma_d + self.g_ref * cg
+        return math.sqrt(N * N + D * D) / self.g_ref
+
     def truncated(self, t_end: float) -> Controls:
         """Return the same controls ending earlier, with the segment spans clipped.
 
@@ -431,8 +506,8 @@ def altitude_gain(V: Channel, gamma: Channel, ta: float, tb: float) -> float:
     a, c = edges[:-1], edges[1:]
     half = 0.5 * (c - a)
     tt = (0.5 * (a + c))[:, None] + half[:, None] * _GL_X[None, :]
-    Vv = V.evaluate(tt)[0]
-    gv = gamma.evaluate(tt)[0]
+    Vv = V.value_rate(tt)[0]
+    gv = gamma.value_rate(tt)[0]
     return float(np.sum(half[:, None] * _GL_W[None, :] * Vv * np.sin(gv)))
 
 
@@ -661,16 +736,11 @@ class _Builder:
                 ch.hold_until(t_end)
             ctl = _controls_of(c, self.g, t_end, self.t)
             tt = np.linspace(self.t, t_end, 801)
-            n = ctl.evaluate(tt).load_factor
+            n = ctl.loads(tt)[0]
             k = int(np.argmax(n))
-            lo, hi = tt[max(k - 1, 0)], tt[min(k + 1, len(tt) - 1)]
-            res = minimize_scalar(
-                lambda x: -float(ctl.evaluate(np.array([x])).load_factor[0]),
-                bounds=(lo, hi),
-                method="bounded",
-                options={"xatol": 1e-10},
-            )
-            return max(float(n[k]), -float(res.fun)), c
+            lo, hi = float(tt[max(k - 1, 0)]), float(tt[min(k + 1, len(tt) - 1)])
+            _, n_peak = maximize_bounded(ctl.load_factor_at, lo, hi, xatol=1e-10)
+            return max(float(n[k]), n_peak), c
 
         q_hi = dg / ramp
         n_hi = peak(q_hi)[0]
@@ -684,7 +754,7 @@ class _Builder:
         n_lo = peak(q_lo)[0]
         if n_lo >= n_req:
             raise seg.fail("load_factor", f"{n_req:g} g is below the entry load factor")
-        q = brentq(lambda x: peak(x)[0] - n_req, q_lo, q_hi, xtol=1e-14, rtol=1e-13)
+        q = find_root(lambda x: peak(x)[0] - n_req, q_lo, q_hi, xtol=1e-14, rtol=1e-13)
         c = peak(q)[1]
         self.finish(seg, c, c["gamma"].t)
 
@@ -736,7 +806,7 @@ class _Builder:
         hi = abs(dh) / (max(V0, V1) * max(abs(math.sin(gt)), 1e-3)) + 10.0
         while s * trial(hi)[0] < 0.0:
             hi *= 2.0
-        plateau = brentq(lambda x: trial(x)[0], 0.0, hi, xtol=1e-12, rtol=1e-14)
+        plateau = find_root(lambda x: trial(x)[0], 0.0, hi, xtol=1e-12, rtol=1e-14)
         _, c, total = trial(plateau)
         if "bank" in seg.values:
             # bank from the segment start; wings level again bank_duration later (default: at
@@ -794,40 +864,51 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
     """Reject segments that exceed the load-factor limit, push to negative g or go underground."""
     h = ctl.start_alt
     by_index = {s.index: s for s in spec.segments}
+    xg, wg = np.polynomial.legendre.leggauss(4)
+    # every span's samples (20 Hz) and their Gauss points, evaluated in one call each (the
+    # values are pointwise, so the same as span by span); the altitude needs V and gamma only
+    grids = []
     for span in ctl.spans:
-        seg = by_index.get(span.index)
         n_pts = max(64, math.ceil((span.t_end - span.t_start) * 20.0) + 1)
-        tt = np.linspace(span.t_start, span.t_end, n_pts)
-        st = ctl.evaluate(tt)
+        grids.append(np.linspace(span.t_start, span.t_end, n_pts))
+    t_all = np.concatenate(grids)
+    load_all, normal_all, lateral_all = ctl.loads(t_all)
+    a_all = np.concatenate([tt[:-1] for tt in grids])
+    b_all = np.concatenate([tt[1:] for tt in grids])
+    half_all = 0.5 * (b_all - a_all)
+    tq_all = (0.5 * (a_all + b_all))[:, None] + half_all[:, None] * xg[None, :]
+    V_all = ctl.V.value_rate(tq_all)[0]
+    sin_all = np.sin(ctl.gamma.value_rate(tq_all)[0])
+    i0 = j0 = 0
+    for span, tt in zip(ctl.spans, grids, strict=True):
+        seg = by_index.get(span.index)
+        sl, slq = slice(i0, i0 + len(tt)), slice(j0, j0 + len(tt) - 1)
+        i0, j0 = sl.stop, slq.stop
+        load, normal, lateral_acc = load_all[sl], normal_all[sl], lateral_all[sl]
         # altitude along the segment: 4-point Gauss-Legendre between the samples
-        xg, wg = np.polynomial.legendre.leggauss(4)
-        a, b = tt[:-1], tt[1:]
-        half = 0.5 * (b - a)
-        tq = (0.5 * (a + b))[:, None] + half[:, None] * xg[None, :]
-        stq = ctl.evaluate(tq)
-        dh = np.sum(half[:, None] * wg[None, :] * stq.V * np.sin(stq.gamma), axis=1)
+        half = half_all[slq]
+        dh = np.sum(half[:, None] * wg[None, :] * V_all[slq] * sin_all[slq], axis=1)
         alts = h + np.concatenate([[0.0], np.cumsum(dh)])
         h = float(alts[-1])
         if seg is None:
             continue
         key: str | None
-        if st.load_factor.max() > LOAD_FACTOR_LIMIT + 1e-9:
+        if load.max() > LOAD_FACTOR_LIMIT + 1e-9:
             key = {"pull_up": "load_factor", "turn": "bank", "bank": "bank"}.get(
                 seg.kind, "transition_g"
             )
             raise seg.fail(
                 key,
-                f"load factor reaches {st.load_factor.max():.4g} g, above the limit "
-                f"{LOAD_FACTOR_LIMIT:g} g",
+                f"load factor reaches {load.max():.4g} g, above the limit {LOAD_FACTOR_LIMIT:g} g",
             )
         # below 0.05 g of in-plane load the coordination bank is only defined wings level
-        lateral = np.abs(st.V * np.cos(st.gamma) * st.psi_d) > _LATERAL_TOL * ctl.g_ref
-        low = (st.normal < _MIN_NORMAL_G) & lateral
+        lateral = np.abs(lateral_acc) > _LATERAL_TOL * ctl.g_ref
+        low = (normal < _MIN_NORMAL_G) & lateral
         if low.any():
             key = "load_factor" if seg.kind == "pull_up" else "push_g"
             raise seg.fail(
                 key,
-                f"the push-over drops the normal load factor to {st.normal[low].min():.3g} g "
+                f"the push-over drops the normal load factor to {normal[low].min():.3g} g "
                 f"while turning (must stay above {_MIN_NORMAL_G:g} g unless wings level); "
                 "lower push_g or roll out first",
             )
@@ -844,8 +925,17 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
             )
 
 
+_BUILT: OrderedDict[str, Controls] = OrderedDict()
+_BUILT_SIZE = 8  # profiles remembered (a command builds the same one two to four times)
+
+
 def build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None = None) -> Controls:
     """Build the control channels of a profile.
+
+    The result of the last few builds is remembered, keyed by the exact text of the profile
+    (``repr``: every value to its last bit), ``g_ref`` and ``duration``: the parse checks a
+    profile by building it, and the trajectory, the segment-cut note and the report build it
+    again. The arrays of a :class:`Channel` are read-only, so a shared result cannot change.
 
     Parameters
     ----------
@@ -867,6 +957,19 @@ def build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None = 
     ScenarioError
         A segment that cannot be flown (naming the segment index and key).
     """
+    key = f"{spec!r}|{g_ref!r}|{duration!r}"
+    ctl = _BUILT.get(key)
+    if ctl is None:
+        ctl = _build_controls(spec, g_ref=g_ref, duration=duration)
+        _BUILT[key] = ctl
+        while len(_BUILT) > _BUILT_SIZE:
+            _BUILT.popitem(last=False)
+    else:
+        _BUILT.move_to_end(key)
+    return ctl
+
+
+def _build_controls(spec: ProfileSpec, *, g_ref: float, duration: float | None) -> Controls:
     b = _Builder(spec, g_ref)
     handlers = {
         "level": b.level,
