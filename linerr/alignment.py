@@ -56,6 +56,7 @@ __all__ = [
     "ALIGNMENT_MODES",
     "GIVEN_KEYS",
     "Alignment",
+    "alignment_samples",
     "parse_alignment",
     "stationary_increments",
     "stationary_reference",
@@ -293,6 +294,37 @@ def stationary_reference(earth: Any, lat: float, alt: float) -> tuple[FloatArray
     W = float(earth.rate)
     w_n = np.array([W * math.cos(lat), 0.0, -W * math.sin(lat)])
     return -g_n, w_n
+
+
+def alignment_samples(alignment: Alignment, sensor_rate: float) -> tuple[int, int]:
+    """Sensor samples of a stationary alignment and of its levelling window.
+
+    Parameters
+    ----------
+    alignment : Alignment
+        A ``stationary`` alignment.
+    sensor_rate : float
+        Hz.
+
+    Returns
+    -------
+    n, m : int
+        ``round(duration x rate)`` samples (the gyro window, :func:`stationary_increments`) and
+        the accelerometer window, its last ``m`` samples (``1 <= m <= n``).
+
+    Raises
+    ------
+    LinerrError
+        When the alignment is shorter than one sensor interval.
+    """
+    n = round(float(alignment.duration) * float(sensor_rate))
+    if n < 1:
+        raise LinerrError(
+            f"alignment duration {alignment.duration!r} s is shorter than one sensor interval at "
+            f"{sensor_rate!r} Hz"
+        )
+    m = max(1, min(n, round(float(alignment.levelling_time) * float(sensor_rate))))
+    return n, m
 
 
 def stationary_increments(

@@ -119,6 +119,9 @@ def aligned_attitude(
     draw: Any,
     rng: np.random.Generator | None,
     alignment: Any,
+    *,
+    markov: tuple[FloatArray, FloatArray] | None = None,
+    gravity_n: ArrayLike | None = None,
 ) -> FloatArray:
     """Run the stationary phase before a trajectory and return the estimated ``C_n_b``.
 
@@ -136,12 +139,19 @@ def aligned_attitude(
     rng : numpy.random.Generator or None
     alignment : linerr.alignment.Alignment
         A ``stationary`` alignment.
+    markov : (ndarray, ndarray), optional
+        The gyro and accelerometer bias-instability sequences over the alignment's samples (the
+        part before the flight of one continuous sequence,
+        :func:`linerr.sensors.markov_sequences`); default: drawn from ``rng`` here.
+    gravity_n : array_like, shape (3,), optional
+        The gravity disturbance ``dg^n`` (m/s^2, NED) at the site: the accelerometers sense
+        ``-C_b_n dg^n`` at rest, constant over the alignment (:mod:`linerr.gravity`).
 
     Returns
     -------
     ndarray, shape (3, 3)
     """
-    from linerr.alignment import stationary_increments, stationary_reference
+    from linerr.alignment import alignment_samples, stationary_increments, stationary_reference
     from linerr.attitude import dcm_from_quat
 
     earth = trajectory.earth
@@ -150,10 +160,13 @@ def aligned_attitude(
     rate = float(trajectory.sensor_rate)
     C_true = np.asarray(dcm_from_quat(np.asarray(trajectory.quat_nb[0], dtype=float)))
     dth, dv = stationary_increments(earth, lat0, alt0, C_true, alignment.duration, rate)
+    if gravity_n is not None:
+        dg = np.asarray(gravity_n, dtype=float).reshape(3)
+        dv = dv - (C_true.T @ dg) / rate
     if sensor_set is not None:
         from linerr.sensors import corrupt_increments
 
-        dth, dv = corrupt_increments(dth, dv, 1.0 / rate, sensor_set, draw, rng)
+        dth, dv = corrupt_increments(dth, dv, 1.0 / rate, sensor_set, draw, rng, markov=markov)
     f_n, w_n = stationary_reference(earth, lat0, alt0)
-    m = max(1, min(len(dth), round(alignment.levelling_time * rate)))
+    m = alignment_samples(alignment, rate)[1]
     return align_stationary(dth, dv, 1.0 / rate, f_n, w_n, levelling_samples=m)

@@ -458,6 +458,7 @@ def simulate(
             draw, names = prepare_draw(sset, mode=mode, rng=gen, only=only, scale=scale)
         else:
             names = tuple(n for n in _source_names(sset) if n in draw.enabled)
+    dg_n = None
     if gravity is not None and gravity.active_sources:
         from linerr.gravity import disturbed_increments, sample_disturbance
 
@@ -466,11 +467,24 @@ def simulate(
         dg_n = sample_disturbance(trajectory, gravity, gen)
         dv = np.ascontiguousarray(disturbed_increments(trajectory, dv, dg_n), dtype=float)
         names = (*names, *gravity.active_sources)
+    aligning = alignment is not None and alignment.mode == "stationary"
+    markov_align = markov_flight = None
+    if not ideal and aligning:
+        # one bias-instability sequence through the alignment and the flight (continuous)
+        from linerr.sensors import markov_sequences
+
+        assert sset is not None
+        from linerr.alignment import alignment_samples
+
+        n_align = alignment_samples(alignment, sensor_rate)[0]
+        g_seq, a_seq = markov_sequences(n_align + len(dtheta), dt, sset, draw, gen)
+        markov_align = (g_seq[:n_align], a_seq[:n_align])
+        markov_flight = (g_seq[n_align:], a_seq[n_align:])
     if not ideal:
         from linerr.sensors import corrupt_increments
 
         assert sset is not None
-        dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen)
+        dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen, markov=markov_flight)
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)
     elif only is not None or scale is not None:
@@ -499,12 +513,19 @@ def simulate(
     lon0 = float(trajectory.lon[0])
     q_cn = np.array([math.cos(0.5 * alpha0), 0.0, 0.0, -math.sin(0.5 * alpha0)])
     q_nb0 = np.asarray(trajectory.quat_nb[0], dtype=float)
-    if alignment is not None and alignment.mode == "stationary":
+    if aligning:
         from linerr.nav.align import aligned_attitude
 
-        q_nb0 = np.asarray(
-            quat_from_dcm(aligned_attitude(trajectory, sset, draw, gen, alignment)), dtype=float
+        C_hat = aligned_attitude(
+            trajectory,
+            sset,
+            draw,
+            gen,
+            alignment,
+            markov=markov_align,
+            gravity_n=None if dg_n is None else dg_n[0],
         )
+        q_nb0 = np.asarray(quat_from_dcm(C_hat), dtype=float)
     vel0 = np.asarray(trajectory.vel_n[0], dtype=float)
     alt0 = float(trajectory.alt[0])
     if initial:

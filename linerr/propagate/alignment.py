@@ -35,7 +35,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from linerr.alignment import Alignment, stationary_increments, stationary_reference
+from linerr.alignment import (
+    Alignment,
+    alignment_samples,
+    stationary_increments,
+    stationary_reference,
+)
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES
 from linerr.errormodel.model import ErrorModel, euler_rate_matrix
 from linerr.errors import LinerrError
@@ -45,6 +50,7 @@ __all__ = [
     "add_alignment_residuals",
     "alignment_map",
     "initial_states",
+    "markov_initial_states",
     "tilt_heading_map",
 ]
 
@@ -72,6 +78,14 @@ class AlignmentMap:
         source's tolerance); the residual is zero-mean with unit variance in these units.
     mean_force_b, mean_rate_b : ndarray, shape (3,)
         The true specific force (m/s^2) and rate (rad/s) at rest in body axes.
+    force_euler, rate_euler : ndarray, shape (3, 3)
+        Roll, pitch, yaw error (rad) per unit mean specific-force error (m/s^2, body axes) over
+        the levelling window and per unit mean rate error (rad/s, body) over the alignment.
+    attitude : ndarray, shape (3, 3)
+        The true ``C_n_b`` at the site.
+    samples : (int, int)
+        Sensor samples of the alignment (gyro window) and of its levelling window (the last
+        ones; :func:`linerr.alignment.alignment_samples`).
     """
 
     alignment: Alignment
@@ -81,9 +95,21 @@ class AlignmentMap:
     noise_euler: FloatArray
     mean_force_b: FloatArray
     mean_rate_b: FloatArray
+    force_euler: FloatArray
+    rate_euler: FloatArray
+    attitude: FloatArray
+    samples: tuple[int, int]
 
     def __post_init__(self) -> None:
-        for a in ("euler", "noise_euler", "mean_force_b", "mean_rate_b"):
+        for a in (
+            "euler",
+            "noise_euler",
+            "mean_force_b",
+            "mean_rate_b",
+            "force_euler",
+            "rate_euler",
+            "attitude",
+        ):
             arr = np.array(getattr(self, a), dtype=float)
             arr.flags.writeable = False
             object.__setattr__(self, a, arr)
@@ -161,8 +187,7 @@ def alignment_map(trajectory: Any, sensor_set: Any, alignment: Alignment) -> Ali
     dt = 1.0 / rate
     C = np.asarray(dcm_from_quat(np.asarray(trajectory.quat_nb[0], dtype=float)), dtype=float)
     dth, dv = stationary_increments(earth, lat0, alt0, C, alignment.duration, rate)
-    n = len(dth)
-    m = max(1, min(n, round(alignment.levelling_time * rate)))
+    n, m = alignment_samples(alignment, rate)
     f_n, w_n = stationary_reference(earth, lat0, alt0)
     A_f, A_w = tilt_heading_map(f_n, w_n, C)
     E_inv = np.linalg.inv(euler_rate_matrix(_euler(trajectory)))
@@ -202,6 +227,10 @@ def alignment_map(trajectory: Any, sensor_set: Any, alignment: Alignment) -> Ali
         noise_euler=np.array(noise_euler).reshape(len(noise_names), 3),
         mean_force_b=C.T @ f_n,
         mean_rate_b=C.T @ w_n,
+        force_euler=E_inv @ A_f,
+        rate_euler=E_inv @ A_w,
+        attitude=C,
+        samples=(n, m),
     )
 
 
@@ -228,6 +257,62 @@ def initial_states(model: ErrorModel, amap: AlignmentMap | None) -> dict[str, Fl
         return {}
     att = np.asarray(model.init_map[:, 0:3], dtype=float)
     return {n: att @ amap.euler[i] for i, n in enumerate(amap.names)}
+
+
+def markov_initial_states(
+    model: ErrorModel, amap: AlignmentMap | None, inputs: Any | None, gravity: Any | None
+) -> dict[str, Any]:
+    """The alignment part of every Gauss-Markov source: its initial state, correlated with
+    the shaping state at the start of the flight.
+
+    A bias instability of sensor axis ``i`` enters the alignment as the bias averaged over the
+    window (the whole alignment for a gyro, the levelling window for an accelerometer), which
+    ends where the flight starts: the initial error is ``x_0 = a_i gbar`` with ``a_i`` the
+    state per unit mean bias (like a constant bias) and ``gbar``, ``b_0`` jointly Gaussian
+    (:func:`linerr.propagate.markov.window_mean_moments`, per sample ``d = dt / tau``). A
+    gravity disturbance (a process in distance) does not decorrelate at rest: the levelling
+    sees its value at the start exactly, ``x_0 = a b_0`` with the accelerometers sensing
+    ``-C_b_n dg^n`` per unit.
+
+    Parameters
+    ----------
+    model : ErrorModel
+    amap : AlignmentMap or None
+        None gives ``{}``.
+    inputs : ErrorInputs or None
+        Their ``markov_*`` sources (bias instability).
+    gravity : GravityInputs or None
+        :func:`linerr.gravity.gravity_inputs` of the trajectory.
+
+    Returns
+    -------
+    dict
+        Source name -> :class:`linerr.propagate.markov.MarkovStart` (bias instability) or
+        initial state per unit ``b_0`` (gravity), for
+        :func:`linerr.propagate.markov.markov_contributions` ``initial``.
+    """
+    from linerr.propagate.markov import MarkovStart, window_mean_moments
+
+    if amap is None:
+        return {}
+    att = np.asarray(model.init_map[:, 0:3], dtype=float)
+    n, m = amap.samples
+    dt = 1.0 / model.sensor_rate
+    out: dict[str, Any] = {}
+    for i, name in enumerate(getattr(inputs, "markov_names", ()) if inputs is not None else ()):
+        gyro = inputs.markov_sensor[i] == "gyro"
+        axis = int(inputs.markov_axis[i])
+        euler = (amap.rate_euler if gyro else amap.force_euler)[:, axis]
+        sigma2 = float(inputs.markov_sigma[i]) ** 2
+        var, cov = window_mean_moments(dt / float(inputs.markov_time[i]), n if gyro else m)
+        out[name] = MarkovStart(att @ euler, sigma2 * var, sigma2 * cov)
+    if gravity is not None:
+        for i, name in enumerate(gravity.names):
+            dg_n = np.zeros(3)
+            dg_n[int(gravity.component[i])] = float(gravity.accel_per_unit[i])
+            df_b = -(amap.attitude.T @ dg_n)  # the accelerometers sense f = a - g - dg
+            out[name] = att @ (amap.force_euler @ df_b)
+    return out
 
 
 def _propagate_initial(model: ErrorModel, X0: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -364,7 +364,11 @@ def error_budget(
         from linerr.propagate.alignment import alignment_map
 
         amap = alignment_map(trajectory, sset, alignment)
-    from linerr.propagate.alignment import add_alignment_residuals, initial_states
+    from linerr.propagate.alignment import (
+        add_alignment_residuals,
+        initial_states,
+        markov_initial_states,
+    )
 
     grav = None
     if gravity is not None:
@@ -381,7 +385,13 @@ def error_budget(
         gravity=grav,
         baro=baro_inputs(trajectory, model, baro),
     )
-    covariance = propagate_covariance_budget(model, inputs, responses, grav)
+    covariance = propagate_covariance_budget(
+        model,
+        inputs,
+        responses,
+        grav,
+        markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
+    )
     if amap is not None:
         covariance = add_alignment_residuals(model, covariance, amap)
     result = ErrorBudget(model, responses, covariance, alignment, amap)

@@ -19,6 +19,7 @@ sources are independent, so the variances add.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -234,7 +235,12 @@ class Covariance:
 
 
 def propagate_covariance_budget(
-    model: ErrorModel, inputs: Any | None, responses: Responses, gravity: Any | None = None
+    model: ErrorModel,
+    inputs: Any | None,
+    responses: Responses,
+    gravity: Any | None = None,
+    *,
+    markov_initial: Mapping[str, Any] | None = None,
 ) -> Covariance:
     """Covariance of every output, split by source.
 
@@ -249,6 +255,10 @@ def propagate_covariance_budget(
     gravity : GravityInputs, optional
         The gravity-disturbance sources (:func:`linerr.gravity.gravity_inputs`), as given to
         :func:`linerr.propagate.propagate`.
+    markov_initial : mapping, optional
+        The Gauss-Markov sources' initial states (``initial`` of
+        :func:`linerr.propagate.markov.markov_contributions`; the alignment part,
+        :func:`linerr.propagate.alignment.markov_initial_states`). Default: start at truth.
 
     Returns
     -------
@@ -267,7 +277,11 @@ def propagate_covariance_budget(
     quant_names = tuple(
         n for n, k in zip(table.names, table.kinds, strict=True) if k == "quantization"
     )
-    markov = [c for c in markov_contributions(model, inputs, gravity) if c.name in table.names]
+    markov = [
+        c
+        for c in markov_contributions(model, inputs, gravity, initial=markov_initial)
+        if c.name in table.names
+    ]
     markov_names = tuple(c.name for c in markov)
     noise_index = tuple(table.index(n) for n in (*white_names, *markov_names, *quant_names))
     n_noise = len(noise_index)

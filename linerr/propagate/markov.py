@@ -40,6 +40,7 @@ differs from this held process by a relative ``O(dt / tau)``, ``dt`` the sensor 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -54,7 +55,13 @@ from linerr.errors import LinerrError
 from linerr.health import check_covariance
 from linerr.propagate._kernels import input_moments
 
-__all__ = ["MarkovContribution", "markov_contributions", "markov_step_noise"]
+__all__ = [
+    "MarkovContribution",
+    "MarkovStart",
+    "markov_contributions",
+    "markov_step_noise",
+    "window_mean_moments",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -105,6 +112,79 @@ def markov_step_noise(
         B = 1.0 + beta[:, ell] * B
     Q_bb = s2 * -np.expm1(-2.0 * d.sum(axis=1))
     return Q_bb, Q_yb, Q_yy
+
+
+def window_mean_moments(decorrelation: float, samples: int) -> tuple[float, float]:
+    """Moments of the mean of a held Gauss-Markov sequence over a window, per unit sigma^2.
+
+    The window is the ``m`` samples ``g_{-m}, ..., g_{-1}`` just before ``b_0 = g_0`` (e.g. an
+    alignment that ends where the flight starts), with the same decorrelation ``d`` per sample
+    (``rho = exp(-d)``, ``E[g_i g_j] = sigma^2 rho^|i - j|``). The mean
+    ``gbar = (1/m) sum_{j=1..m} g_{-j}`` and ``b_0`` are jointly Gaussian, zero mean, with
+    ``var b_0 = sigma^2`` and, in closed form (geometric sums),
+
+        var gbar / sigma^2   = [m (1 + rho) / (1 - rho) - 2 rho (1 - rho^m) / (1 - rho)^2] / m^2,
+        cov(gbar, b_0) / sigma^2 = rho (1 - rho^m) / (m (1 - rho)).
+
+    With ``T = m dt`` and ``d = dt / tau -> 0`` these tend to the continuous window average,
+    ``2 (tau/T)^2 (T/tau - 1 + exp(-T/tau))`` and ``(tau/T)(1 - exp(-T/tau))``; ``d = 0`` (a
+    constant: a process in distance at rest) gives 1 and 1.
+
+    Parameters
+    ----------
+    decorrelation : float
+        ``d`` per sample, >= 0 (``dt / tau``).
+    samples : int
+        ``m`` >= 1.
+
+    Returns
+    -------
+    variance, covariance : float
+        ``var gbar / sigma^2`` and ``cov(gbar, b_0) / sigma^2`` (dimensionless).
+
+    Raises
+    ------
+    LinerrError
+        A negative or non-finite decorrelation, or fewer than one sample.
+    """
+    d = float(decorrelation)
+    m = int(samples)
+    if not (math.isfinite(d) and d >= 0.0):
+        raise LinerrError(f"window_mean_moments: decorrelation = {decorrelation!r}; allowed >= 0")
+    if m < 1:
+        raise LinerrError(f"window_mean_moments: samples = {samples!r}; allowed >= 1")
+    if d == 0.0:
+        return 1.0, 1.0
+    rho = math.exp(-d)
+    a = -math.expm1(-d)  # 1 - rho, without cancellation
+    tail = -math.expm1(-m * d)  # 1 - rho^m
+    variance = (m * (1.0 + rho) / a - 2.0 * rho * tail / (a * a)) / (m * m)
+    covariance = rho * tail / (m * a)
+    return variance, covariance
+
+
+@dataclass(frozen=True)
+class MarkovStart:
+    """An initial error state correlated with, but not proportional to, the shaping state.
+
+    ``x_0 = per_unit * u`` with ``u`` a zero-mean Gaussian scalar jointly Gaussian with
+    ``b_0``: ``var u = variance``, ``cov(u, b_0) = covariance`` (e.g. ``u`` the bias averaged
+    over an alignment window, :func:`window_mean_moments` times sigma^2). Then
+    ``P_xx(0) = variance x0 x0^T`` and ``P_xb(0) = covariance x0``.
+
+    Attributes
+    ----------
+    per_unit : ndarray, shape (11,)
+        Error state per unit ``u`` (SI per SI).
+    variance : float
+        ``var u``, SI^2.
+    covariance : float
+        ``cov(u, b_0)``, SI^2; ``|covariance| <= sqrt(variance) sigma``.
+    """
+
+    per_unit: FloatArray
+    variance: float
+    covariance: float
 
 
 @dataclass(frozen=True)
@@ -237,20 +317,14 @@ def _augmented(
     Q_bb: FloatArray,
     Q_yb: FloatArray,
     Q_yy: FloatArray,
-    sigma2: float,
-    x0: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
-    """``P_{k+1} = A_k P_k A_k^T + Q_k`` of ``[x; b]`` from ``x_0 = x0 b_0``, ``b_0 ~ N(0,
-    sigma^2)``: the error-state block (K+1, n, n) and the shaping-state variance (K+1,)."""
+    """``P_{k+1} = A_k P_k A_k^T + Q_k`` of ``[x; b]`` from ``P_0 = 0``: the part of the
+    covariance driven by the process noise after t = 0, the error-state block (K+1, n, n) and
+    the shaping-state variance (K+1,)."""
     K, n = Phi.shape[0], Phi.shape[1]
     P = np.zeros((K + 1, n, n))
     Pb = np.zeros(K + 1)
-    Pb[0] = sigma2
     Pxb = np.zeros(n)
-    for i in range(n):
-        Pxb[i] = sigma2 * x0[i]
-        for j in range(n):
-            P[0, i, j] = sigma2 * x0[i] * x0[j]
     T = np.zeros((n, n))
     u = np.zeros(n)
     for k in range(K):
@@ -280,25 +354,54 @@ def _augmented(
     return P, Pb
 
 
+@njit(cache=True, nogil=True)
+def _free(
+    Phi: FloatArray, gam: FloatArray, beta: FloatArray, r0: FloatArray, driven: bool
+) -> FloatArray:  # pragma: no cover - compiled
+    """Error state (K+1, n) from ``x_0 = r0`` per unit of a variable: driven by the process's
+    conditional mean ``E[b_k | b_0] = b_0 prod beta`` (``driven``, per unit ``b_0``) or free."""
+    K, n = Phi.shape[0], Phi.shape[1]
+    r = np.zeros((K + 1, n))
+    r[0] = r0
+    rho = 1.0
+    for k in range(K):
+        for i in range(n):
+            acc = 0.0
+            for q in range(n):
+                acc += Phi[k, i, q] * r[k, q]
+            if driven:
+                acc += gam[k, i] * rho
+            r[k + 1, i] = acc
+        rho *= beta[k]
+    return r
+
+
 def _propagate(
-    model: ErrorModel, src: _Source, gam: FloatArray, w_sum: FloatArray, x0: FloatArray
+    model: ErrorModel, src: _Source, gam: FloatArray, w_sum: FloatArray, start: MarkovStart
 ) -> MarkovContribution:
     K, m = model.n_steps, model.samples_per_step
     d = np.diff(src.coord[: K * m + 1]).reshape(K, m)
     beta = np.exp(-d.sum(axis=1))
     Q_bb, Q_yb, Q_yy = markov_step_noise(d, src.sigma)
     g = gam / w_sum[:, None]  # mean input direction per unit held value and sample
-    P, Pb = _augmented(
-        np.ascontiguousarray(model.Phi),
-        np.ascontiguousarray(gam),
-        np.ascontiguousarray(g),
-        beta,
-        Q_bb,
-        Q_yb,
-        Q_yy,
-        src.sigma**2,
-        x0,
-    )
+    Phi = np.ascontiguousarray(model.Phi)
+    gam_c = np.ascontiguousarray(gam)
+    # b_0 ~ N(0, sigma^2) and the initial variable u of x_0 = x0 u split exactly into
+    # u = alpha b_0 + e (e independent of b_0): the response to b_0 (driven by its conditional
+    # mean), the free response to e and the part the later noise drives, each a Gram matrix
+    # (outer products are PSD to rounding; no cancellation between large terms).
+    s2 = src.sigma**2
+    x0 = np.ascontiguousarray(start.per_unit, dtype=float)
+    alpha = start.covariance / s2 if s2 > 0.0 else 0.0
+    var_e = max(start.variance - alpha * start.covariance, 0.0)
+    P, Pb = _augmented(Phi, gam_c, np.ascontiguousarray(g), beta, Q_bb, Q_yb, Q_yy)
+    r = _free(Phi, gam_c, beta, alpha * x0, True)
+    P += s2 * r[:, :, None] * r[:, None, :]
+    if var_e > 0.0:
+        f = _free(Phi, gam_c, beta, x0, False)
+        P += var_e * f[:, :, None] * f[:, None, :]
+    rho = np.concatenate(([1.0], np.cumprod(beta)))
+    Pb = Pb + s2 * rho**2
     check_covariance(P, f"covariance of Gauss-Markov source {src.name!r}", model.time)
     H = model.H
     HP = np.matmul(H, P)
@@ -324,10 +427,12 @@ def markov_contributions(
     gravity : GravityInputs, optional
         :func:`linerr.gravity.gravity_inputs` of the same trajectory (gravity anomaly and
         deflection of the vertical).
-    initial : mapping of str to array_like (11,), optional
-        Source name -> initial error state per unit of the process's value at the start,
-        ``x_0 = x0 b_0`` (SI per SI; e.g. the tilt and heading an alignment leaves from the
-        bias it sees): ``P_xx(0) = sigma^2 x0 x0^T``, ``P_xb(0) = sigma^2 x0``. Default zero
+    initial : mapping of str to array_like (11,) or MarkovStart, optional
+        Source name -> initial error state. An array ``x0``: per unit of the process's value at
+        the start, ``x_0 = x0 b_0`` (SI per SI; e.g. the tilt a constant gravity disturbance
+        leaves in a stationary levelling): ``P_xx(0) = sigma^2 x0 x0^T``,
+        ``P_xb(0) = sigma^2 x0``. A :class:`MarkovStart`: per unit of a variable jointly
+        Gaussian with ``b_0`` (e.g. the bias averaged over an alignment window). Default zero
         (the navigator starts at truth).
 
     Returns
@@ -342,23 +447,36 @@ def markov_contributions(
     """
     sources = _sources(model, inputs, gravity)
     names = [src.name for src in sources]
-    x0s = {n: np.zeros(N_STATES) for n in names}
-    for key, vec in (initial or {}).items():
-        if key not in x0s:
+    sigma2 = {src.name: src.sigma**2 for src in sources}
+    starts = {n: MarkovStart(np.zeros(N_STATES), sigma2[n], sigma2[n]) for n in names}
+    for key, value in (initial or {}).items():
+        if key not in starts:
             raise LinerrError(
                 f"initial[{key!r}]: not a Gauss-Markov source of this analysis; have "
                 f"{', '.join(names) or '(none)'}"
             )
-        v = np.asarray(vec, dtype=float)
+        start = value if isinstance(value, MarkovStart) else None
+        v = np.asarray(value.per_unit if start is not None else value, dtype=float)
         if v.shape != (N_STATES,) or not np.all(np.isfinite(v)):
             raise LinerrError(
                 f"initial[{key!r}]: must be a finite vector of {N_STATES} states, got shape "
                 f"{v.shape}"
             )
-        x0s[key] = v
+        if start is None:
+            start = MarkovStart(v, sigma2[key], sigma2[key])
+        elif not (
+            start.variance >= 0.0
+            and start.covariance**2 <= start.variance * sigma2[key] * (1.0 + 1e-12)
+        ):
+            raise LinerrError(
+                f"initial[{key!r}]: variance {start.variance!r} and covariance "
+                f"{start.covariance!r} with the shaping state (sigma^2 {sigma2[key]!r}) are not "
+                f"a covariance (need variance >= 0, covariance^2 <= variance sigma^2)"
+            )
+        starts[key] = MarkovStart(v, float(start.variance), float(start.covariance))
     if not sources:
         return []
     gam, w_sum = _gammas(model, sources)
     return [
-        _propagate(model, src, gam[i], w_sum[i], x0s[src.name]) for i, src in enumerate(sources)
+        _propagate(model, src, gam[i], w_sum[i], starts[src.name]) for i, src in enumerate(sources)
     ]

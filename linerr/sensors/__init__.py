@@ -16,7 +16,7 @@ Format, definitions, values and their sources: ``docs/sensors.md``.
 
 from __future__ import annotations
 
-from linerr.sensors.corrupt import corrupt_increments
+from linerr.sensors.corrupt import corrupt_increments, markov_sequences
 from linerr.sensors.draw import DRAW_MODES, Draw, make_draw
 from linerr.sensors.inputs import ErrorInputs, error_inputs
 from linerr.sensors.sets import (
@@ -58,6 +58,7 @@ __all__ = [
     "error_inputs",
     "load_sensor_set",
     "make_draw",
+    "markov_sequences",
     "match_sources",
     "matches",
     "parse_sensor_set",

@@ -62,7 +62,7 @@ from linerr.errors import LinerrError
 from linerr.sensors.draw import CENTRED_PHASE, Draw
 from linerr.sensors.spec import SensorSet
 
-__all__ = ["corrupt_increments"]
+__all__ = ["corrupt_increments", "markov_sequences"]
 
 Array = NDArray[np.float64]
 
@@ -233,8 +233,28 @@ def _markov(
     return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), rng.standard_normal((n, 3)))
 
 
+def _given_markov(seq: Array | None, n: int, sigma: Array, label: str) -> Array | None:
+    """A given Gauss-Markov sequence of one triad (None: draw it), checked."""
+    if seq is None:
+        return None
+    if not sigma.any():
+        return _EMPTY
+    arr = np.ascontiguousarray(seq, dtype=float)
+    if arr.shape != (n, 3) or not np.all(np.isfinite(arr)):
+        raise LinerrError(
+            f"corrupt_increments: the given {label} bias-instability sequence must be a finite "
+            f"({n}, 3) array, got shape {arr.shape}"
+        )
+    return arr
+
+
 def gyro_chain(
-    dth: Array, dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator | None
+    dth: Array,
+    dv: Array,
+    dt: float,
+    c: _Coefficients,
+    rng: np.random.Generator | None,
+    markov: Array | None = None,
 ) -> Array:
     """Gyro output increments (internal)."""
     from linerr.sensors._kernels import gyro_kernel  # numba: only where increments are made
@@ -242,7 +262,8 @@ def gyro_chain(
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
-    markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
+    if markov is None:
+        markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
     return gyro_kernel(
         dth,
         dv,
@@ -266,13 +287,20 @@ def gyro_chain(
     )
 
 
-def accel_chain(dv: Array, dt: float, c: _Coefficients, rng: np.random.Generator | None) -> Array:
+def accel_chain(
+    dv: Array,
+    dt: float,
+    c: _Coefficients,
+    rng: np.random.Generator | None,
+    markov: Array | None = None,
+) -> Array:
     """Accelerometer output increments (internal)."""
     from linerr.sensors._kernels import accel_kernel
 
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
-    markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
+    if markov is None:
+        markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
     return accel_kernel(
         dv,
         dt,
@@ -300,6 +328,8 @@ def corrupt_increments(
     sensor_set: SensorSet,
     draw: Draw,
     rng: np.random.Generator | None = None,
+    *,
+    markov: tuple[Array, Array] | None = None,
 ) -> tuple[Array, Array]:
     """Turn exact IMU increments into sensor outputs with the drawn errors (eqs. 14-24).
 
@@ -320,6 +350,10 @@ def corrupt_increments(
         source is on. (N, 3) standard normals are drawn in this order, each only when one of its
         sources is on: gyro random walk, gyro bias instability, accelerometer random walk,
         accelerometer bias instability.
+    markov : (ndarray, ndarray), optional
+        The gyro (rad/s) and accelerometer (m/s^2) bias-instability sequences, each (N, 3), to
+        use instead of drawing them (:func:`markov_sequences`; e.g. one sequence continuous
+        through an alignment and the flight). The random walks are still drawn from ``rng``.
 
     Returns
     -------
@@ -340,6 +374,47 @@ def corrupt_increments(
     """
     dth, dv = check_inputs(delta_theta, delta_v, dt)
     coeffs = compile_draw(sensor_set, draw)
-    gyro = gyro_chain(dth, dv, float(dt), coeffs, rng)
-    accel = accel_chain(dv, float(dt), coeffs, rng)
+    g_seq = a_seq = None
+    if markov is not None:
+        g_seq = _given_markov(markov[0], len(dth), coeffs.g_gm, "gyro")
+        a_seq = _given_markov(markov[1], len(dv), coeffs.a_gm, "accelerometer")
+    gyro = gyro_chain(dth, dv, float(dt), coeffs, rng, g_seq)
+    accel = accel_chain(dv, float(dt), coeffs, rng, a_seq)
+    return gyro, accel
+
+
+def markov_sequences(
+    n: int,
+    dt: float,
+    sensor_set: SensorSet,
+    draw: Draw,
+    rng: np.random.Generator | None,
+) -> tuple[Array, Array]:
+    """Draw the gyro and accelerometer bias-instability sequences of ``n`` samples.
+
+    The same exact AR(1) samples :func:`corrupt_increments` draws itself (gyro first, then
+    accelerometer), for passing as its ``markov`` argument: one call over an alignment and the
+    flight together gives one sequence continuous through both.
+
+    Parameters
+    ----------
+    n : int
+        Samples.
+    dt : float
+        Sensor interval, s.
+    sensor_set : SensorSet
+    draw : Draw
+    rng : numpy.random.Generator or None
+        Required when a bias instability is on.
+
+    Returns
+    -------
+    gyro, accel : ndarray, shape (n, 3) or (0, 3)
+        rad/s and m/s^2 per sample (empty when the triad has no bias instability).
+    """
+    if n < 0:
+        raise LinerrError(f"markov_sequences: n = {n!r}; allowed >= 0")
+    coeffs = compile_draw(sensor_set, draw)
+    gyro = _markov(rng, n, float(dt), coeffs.g_gm, coeffs.g_gm_tau, "gyro")
+    accel = _markov(rng, n, float(dt), coeffs.a_gm, coeffs.a_gm_tau, "accelerometer")
     return gyro, accel
