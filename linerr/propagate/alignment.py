@@ -299,12 +299,13 @@ def markov_initial_states(
     n, m = amap.samples
     dt = 1.0 / model.sensor_rate
     out: dict[str, Any] = {}
-    for i, name in enumerate(getattr(inputs, "markov_names", ()) if inputs is not None else ()):
-        gyro = inputs.markov_sensor[i] == "gyro"
-        axis = int(inputs.markov_axis[i])
+    src: Any = inputs
+    for i, name in enumerate(getattr(src, "markov_names", ())):
+        gyro = src.markov_sensor[i] == "gyro"
+        axis = int(src.markov_axis[i])
         euler = (amap.rate_euler if gyro else amap.force_euler)[:, axis]
-        sigma2 = float(inputs.markov_sigma[i]) ** 2
-        var, cov = window_mean_moments(dt / float(inputs.markov_time[i]), n if gyro else m)
+        sigma2 = float(src.markov_sigma[i]) ** 2
+        var, cov = window_mean_moments(dt / float(src.markov_time[i]), n if gyro else m)
         out[name] = MarkovStart(att @ euler, sigma2 * var, sigma2 * cov)
     if gravity is not None:
         for i, name in enumerate(gravity.names):

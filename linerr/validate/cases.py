@@ -93,7 +93,13 @@ class CaseResult:
     bar : float or None
         NRMS bar of the output class (None for ``source_10x`` cases).
     passed : bool or None
-        ``nrms <= bar`` when scored and the bar applies, else None.
+        When scored and the bar applies: ``nrms <= bar`` or the RMS difference within the
+        floor (:meth:`linerr.validate.metrics.Comparison.verdict`); else None.
+    rms_diff : float
+        ``rms(lin - nl)``, SI.
+    agreement : str
+        How the verdict was reached: ``"nrms"``, ``"within one pulse"``, ``"fails"``,
+        ``"not scored"`` or ``"no bar"``.
     """
 
     case: Case
@@ -108,6 +114,8 @@ class CaseResult:
     scored: bool
     bar: float | None
     passed: bool | None = field(default=None)
+    rms_diff: float = 0.0
+    agreement: str = "not scored"
 
 
 def deterministic_sources(sensor_set: Any) -> tuple[str, ...]:
@@ -298,7 +306,7 @@ def run_case(
     for o in VALIDATION_OUTPUTS:
         c = compare(lin[o], nl[o], floors[o])
         bar = NRMS_BAR[OUTPUT_CLASS[o]] if case.bar_applies else None
-        passed = None if (bar is None or not c.scored) else bool(c.nrms <= bar)
+        passed, agreement = c.verdict(bar)
         results.append(
             CaseResult(
                 case=case,
@@ -313,6 +321,8 @@ def run_case(
                 scored=c.scored,
                 bar=bar,
                 passed=passed,
+                rms_diff=c.rms_diff,
+                agreement=agreement,
             )
         )
     hist = {o: (lin[o], nl[o]) for o in VALIDATION_OUTPUTS} if keep_histories else None

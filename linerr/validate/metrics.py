@@ -25,6 +25,26 @@ the source with the algorithm's computational error rather than by the lineariza
 are ~3e-4 of the thesis specification (0.25 m against 1 nmi/hr x 30 min = 926 m; 3.1e-4 m/s
 against 3 ft/s), so no response that matters to the specification escapes scoring. A sensor set
 without quantization uses the thesis's pulse weights.
+
+Agreement within one pulse. A scored comparison passes its bar when ``nrms <= bar`` *or* when the
+RMS difference itself is at most the output's floor, ``rms(lin - nl) <= floor``; the second
+verdict is reported distinctly (``agreement = "within one pulse"``, not ``"nrms"``), so nobody
+mistakes it for NRMS agreement. Why: the NRMS divides by the RMS of the *net* nonlinear
+response. When that net response is a near cancellation of large parts, the denominator no
+longer measures the size of what the linear model has to get right. The thesis-aligned case
+``gyro.bias`` is the example: the gyrocompass heading error nearly cancels the east gyro bias's
+Schuler error, so the group's latitude error is 2.4 m rms, left over from contributions of 147 m.
+The linearization error scales with the contributions, not with the residue: an NRMS of 2 % of
+2.4 m is 0.047 m, a fifth of the 0.25 m position floor, i.e. below what the INS can resolve.
+Normalising by the rms of the contributions instead would depend on how the group is split into
+parts; the absolute rule needs no such choice and is the allclose-style ``|a - b| <= atol or
+<= rtol |b|`` with ``atol`` the instrument's resolution.
+
+It still fails on a real model error: a relative error ``e`` in a response of RMS ``R`` leaves
+``rms(lin - nl) ~ e R``, which passes the floor only when ``e R <= floor``. For the
+``gyro.bias`` group (parts of 147 m) a 1 % error in one part is 1.5 m rms, six times the floor;
+a response too small for that (``R < 25 m`` at 1 %) is within a hundred pulses of the floor
+anyway. ``tests/validate/test_metrics.py`` injects such errors and checks both verdicts.
 """
 
 from __future__ import annotations
@@ -152,6 +172,10 @@ class Comparison:
         Noise floor of the output (SI).
     scored : bool
         ``rms_nonlinear > floor``.
+    rms_diff : float
+        ``rms(lin - nl)`` (SI).
+    within_floor : bool
+        ``rms_diff <= floor``: the two agree within one pulse (module docstring).
     """
 
     nrms: float
@@ -161,6 +185,34 @@ class Comparison:
     peak_nonlinear: float
     floor: float
     scored: bool
+    rms_diff: float = 0.0
+    within_floor: bool = False
+
+    def verdict(self, bar: float | None) -> tuple[bool | None, str]:
+        """Pass / fail against an NRMS bar and how it was reached.
+
+        Parameters
+        ----------
+        bar : float or None
+            NRMS bar of the output class; None: no bar applies.
+
+        Returns
+        -------
+        passed : bool or None
+            None when not scored or no bar applies.
+        agreement : str
+            ``"nrms"`` (``nrms <= bar``), ``"within one pulse"`` (``nrms > bar`` but
+            ``rms_diff <= floor``), ``"fails"``, ``"not scored"`` or ``"no bar"``.
+        """
+        if not self.scored:
+            return None, "not scored"
+        if bar is None:
+            return None, "no bar"
+        if self.nrms <= bar:
+            return True, "nrms"
+        if self.within_floor:
+            return True, "within one pulse"
+        return False, "fails"
 
 
 def compare(lin: ArrayLike, nl: ArrayLike, floor: float = 0.0) -> Comparison:
@@ -179,8 +231,9 @@ def compare(lin: ArrayLike, nl: ArrayLike, floor: float = 0.0) -> Comparison:
     """
     a, b = _arrays(lin, nl)
     if a.size == 0:  # nothing finite to compare (an all-vertical flight's Euler errors)
-        return Comparison(0.0, 0.0, 0.0, 0.0, 0.0, float(floor), False)
+        return Comparison(0.0, 0.0, 0.0, 0.0, 0.0, float(floor), False, 0.0, True)
     rms_nl = float(np.sqrt(np.mean(b**2)))
+    rms_d = float(np.sqrt(np.mean((a - b) ** 2)))
     return Comparison(
         nrms=nrms(a, b),
         peak_diff=peak_diff(a, b),
@@ -189,6 +242,8 @@ def compare(lin: ArrayLike, nl: ArrayLike, floor: float = 0.0) -> Comparison:
         peak_nonlinear=float(np.max(np.abs(b))),
         floor=float(floor),
         scored=bool(rms_nl > floor),
+        rms_diff=rms_d,
+        within_floor=bool(rms_d <= floor),
     )
 
 

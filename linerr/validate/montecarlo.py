@@ -26,6 +26,23 @@ Tested times: t > 0 with ``sigma_lin`` above the output's noise floor
 (:func:`linerr.validate.metrics.noise_floors`) and a positive sample deviation; the others are
 reported as not tested. ``horizontal_position`` is not Gaussian (a radial distance); its RMS ratio
 is reported, not tested.
+
+Paired (control-variate) test, :func:`compare_paired_monte_carlo`. The plain test above compares
+the sample sigma of every source at once, so the constant terms' draws bring their own sampling
+error: one set of N draws, the same at every time, so a sample whose constants happen to come out
+at 1.06 x their sigma (seed 2 of ``thesis-aligned``) moves the sample sigma over the *whole*
+profile at once. That is one random event, not a thousand pointwise ones, and the fraction rule
+cannot absorb it; widening the band would hide real errors. Each run's constant draws are known
+(replayed from the run's generator, :func:`constant_draws`) and so is their linear response, so
+
+    residual_i(t) = nl_i(t) - sum_j w_ij y_j(t)
+
+must have the covariance of the *other* sources alone (noise, Gauss-Markov, quantization and
+their alignment parts), and its sample sigma is held to the same pointwise band and fraction rule.
+This is sharper than the plain test: besides the noise models it checks every run's constant
+response deterministically (a wrong scale ``e`` of one constant response leaves ``e w_ij y_j``
+in the residual, inflating its sigma), and it is free of the constants' sampling error. The
+verdict of :mod:`linerr.validate` is the paired test's; the plain test is still reported.
 """
 
 from __future__ import annotations
@@ -46,6 +63,8 @@ __all__ = [
     "McOutput",
     "chi2_sigma_band",
     "compare_monte_carlo",
+    "compare_paired_monte_carlo",
+    "constant_draws",
     "mc_histories",
 ]
 
@@ -249,3 +268,132 @@ def compare_monte_carlo(
         "max": float(np.max(rr)) if rr.size else float("nan"),
     }
     return out, hp
+
+
+def constant_draws(
+    sensor_set: Any,
+    names: Any,
+    seed: int,
+    n_runs: int,
+    *,
+    only: Any = None,
+    scale: Any = None,
+) -> FloatArray:
+    """The constant terms' values of every run of a Monte Carlo, replayed.
+
+    :mod:`linerr.nav.montecarlo` draws run ``i``'s terms first from
+    ``default_rng(run_seed(seed, i))`` with :func:`linerr.sensors.make_draw` (``mode="random"``);
+    the same call gives the same values.
+
+    Parameters
+    ----------
+    sensor_set : SensorSet
+    names : sequence of str
+        Constant sources.
+    seed : int
+        The Monte Carlo seed.
+    n_runs : int
+    only, scale
+        As given to the Monte Carlo (its ``only`` / ``scale``).
+
+    Returns
+    -------
+    ndarray, shape (n_runs, len(names))
+        SI values (0 for a source the draw leaves off).
+    """
+    from linerr.nav import run_seed
+    from linerr.sensors import make_draw
+
+    names = list(names)
+    W = np.zeros((int(n_runs), len(names)))
+    for i in range(int(n_runs)):
+        rng = np.random.default_rng(run_seed(seed, i))
+        draw = make_draw(sensor_set, mode="random", rng=rng, only=only, scale=scale)
+        for j, n in enumerate(names):
+            if n in draw.enabled:
+                W[i, j] = draw.value(n)
+    return W
+
+
+_LINEAR_KEY = {"lat": "north", "lon": "east"}
+
+
+def compare_paired_monte_carlo(
+    mc: Any,
+    responses: Any,
+    covariance: Any,
+    draws: FloatArray,
+    names: Any,
+    floors: Mapping[str, float],
+    *,
+    confidence: float = 0.99,
+) -> dict[str, McOutput]:
+    """Paired test: each run minus its constants' linear response, against the rest's covariance.
+
+    Parameters
+    ----------
+    mc : linerr.nav.MonteCarloResult
+    responses : Responses
+        Per-unit linear responses of the same trajectory (:attr:`Responses.linear`).
+    covariance : Covariance
+        Of the same trajectory and sensor set.
+    draws : ndarray, shape (n_runs, len(names))
+        Every run's values of ``names`` (:func:`constant_draws`), SI.
+    names : sequence of str
+        The constant sources removed (in :attr:`Responses.names`).
+    floors : mapping
+        Noise floors per output (SI).
+    confidence : float
+        Pointwise two-sided confidence of the band.
+
+    Returns
+    -------
+    dict of str to McOutput
+        Against the sigma of every source except ``names`` (module docstring).
+
+    Raises
+    ------
+    LinerrError
+        Draws of the wrong shape or a name without a deterministic response.
+    """
+    from linerr.errormodel.layout import LINEAR_OUTPUTS
+
+    names = list(names)
+    W = np.asarray(draws, dtype=float)
+    n = int(mc.n_runs)
+    if W.shape != (n, len(names)):
+        raise LinerrError(f"draws have shape {W.shape}; need ({n}, {len(names)})")
+    missing = [x for x in names if x not in responses.names]
+    if missing:
+        raise LinerrError(f"no deterministic response for {', '.join(missing)}")
+    cols = [list(responses.names).index(x) for x in names]
+    hist = mc_histories(mc)
+    nt = hist["roll"].shape[1]
+    rest = [x for x in covariance.names if x not in names]
+    sig = covariance.sigma(rest)
+    band = chi2_sigma_band(n, confidence)
+    time = np.asarray(mc.time_s, dtype=float)
+    out: dict[str, McOutput] = {}
+    for o in MC_OUTPUTS:
+        key = _LINEAR_KEY.get(o, o)
+        y = np.asarray(responses.linear[:nt, LINEAR_OUTPUTS.index(key), :], dtype=float)[:, cols]
+        resid = hist[o] - W @ y.T
+        s = resid.std(axis=0, ddof=1)
+        sl = np.asarray(sig[key], dtype=float)[:nt]
+        tested = (time > 0) & (sl > floors[o]) & (s > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
+        inside = tested & (ratio >= band[0]) & (ratio <= band[1])
+        k = int(tested.sum())
+        out[o] = McOutput(
+            output=o,
+            time=time,
+            sample_sigma=s,
+            linear_sigma=sl,
+            tested=tested,
+            inside=inside,
+            band=band,
+            fraction_inside=float(inside.sum() / k) if k else float("nan"),
+            n_tested=k,
+        )
+    return out

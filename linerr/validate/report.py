@@ -206,11 +206,17 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
             for o in VALIDATION_OUTPUTS:
                 c = cs[o]
                 cell = f"{c.nrms:.1e}" if c.scored else "-"
+                if c.agreement == "within one pulse":
+                    cell += " (p)"
                 if c.passed is False:
                     cell = f"**{cell}**"
                 cells.append(cell)
             L.append(f"| {label} | " + " | ".join(cells) + " |")
     L.append("\nBars: NRMS <= " + ", ".join(f"{k} {v:.0%}" for k, v in NRMS_BAR.items()) + ".")
+    L.append(
+        "(p): above the NRMS bar but agrees within one pulse, rms(lin - nl) <= the output's "
+        "noise floor (a near-cancelling net response; linerr.validate.metrics)."
+    )
     L.append(
         "Peak and final differences of every case are in the JSON (`cases`), in "
         + ", ".join(sorted(set(u.values())))

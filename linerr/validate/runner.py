@@ -21,7 +21,12 @@ from linerr.validate.cases import (
     run_case,
 )
 from linerr.validate.metrics import NRMS_BAR, OUTPUT_CLASS, VALIDATION_OUTPUTS, noise_floors
-from linerr.validate.montecarlo import McOutput, compare_monte_carlo
+from linerr.validate.montecarlo import (
+    McOutput,
+    compare_monte_carlo,
+    compare_paired_monte_carlo,
+    constant_draws,
+)
 from linerr.validate.structural import StructuralCase, run_structural_cases
 from linerr.validate.thesis import ThesisClaim, thesis_claims
 
@@ -41,12 +46,16 @@ GROUP_OVERLAY = ("gyro", "accel", "all")
 
 @dataclass(frozen=True)
 class MonteCarloSeed:
-    """Chi-square comparison of one seed."""
+    """Chi-square comparisons of one seed: the plain one (``outputs``) and the paired one
+    (``paired``: each run minus its constants' linear response against the other sources'
+    covariance, :func:`linerr.validate.montecarlo.compare_paired_monte_carlo`; None without
+    sensors)."""
 
     seed: int | None
     outputs: dict[str, McOutput]
     horizontal_rms_ratio: dict[str, float]
     seconds: float
+    paired: dict[str, McOutput] | None = None
 
 
 @dataclass(frozen=True)
@@ -111,11 +120,13 @@ class ValidationResult:
         -------
         dict
             Output class -> the worst case: ``nrms``, ``case`` (label), ``output``, ``duration_s``
-            and the ``bar``.
+            and the ``bar``. Cases that pass within one pulse
+            (:meth:`linerr.validate.metrics.Comparison.verdict`) are listed apart
+            (:meth:`within_one_pulse`), not here.
         """
         out: dict[str, dict[str, Any]] = {}
         for c in self.cases:
-            if not c.scored:
+            if not c.scored or c.agreement == "within one pulse":
                 continue
             if kinds is None and c.bar is None:
                 continue
@@ -132,31 +143,58 @@ class ValidationResult:
                 }
         return out
 
-    def mc_fraction(self, output: str) -> float:
+    def within_one_pulse(self) -> list[CaseResult]:
+        """Scored cases above their NRMS bar whose RMS difference is within the noise floor."""
+        return [c for c in self.cases if c.agreement == "within one pulse"]
+
+    def mc_fraction(self, output: str, *, paired: bool = False) -> float:
         """Smallest fraction of instants inside the chi-square band, over the seeds.
 
         Parameters
         ----------
         output : str
+        paired : bool
+            The paired test's fraction (default the plain test's).
 
         Returns
         -------
         float
-            NaN without Monte Carlo.
+            NaN without Monte Carlo (or without a paired test).
         """
-        vals = [s.outputs[output].fraction_inside for s in self.monte_carlo]
+        tests = [s.paired if paired else s.outputs for s in self.monte_carlo]
+        vals = [t[output].fraction_inside for t in tests if t is not None]
         return float(min(vals)) if vals else float("nan")
+
+    def _mc_rule(self, paired: bool) -> bool | None:
+        if not self.monte_carlo:
+            return None
+        tests = [s.paired if paired else s.outputs for s in self.monte_carlo]
+        if any(t is None for t in tests):
+            return None
+        return all(
+            t[o].n_tested > 0 and t[o].fraction_inside >= MC_BAR_FRACTION
+            for t in tests
+            if t is not None
+            for o in MC_BAR_OUTPUTS
+        )
+
+    @property
+    def mc_plain_passed(self) -> bool | None:
+        """The plain test: every seed has >= 95 % of tested times inside on every position /
+        velocity output (reported; see :mod:`linerr.validate.montecarlo` on why it is not the
+        verdict)."""
+        return self._mc_rule(False)
+
+    @property
+    def mc_paired_passed(self) -> bool | None:
+        """The paired test, same rule; None without one."""
+        return self._mc_rule(True)
 
     @property
     def mc_passed(self) -> bool | None:
-        """Every seed has >= 95 % of tested times inside on every position / velocity output."""
-        if not self.monte_carlo:
-            return None
-        return all(
-            s.outputs[o].n_tested > 0 and s.outputs[o].fraction_inside >= MC_BAR_FRACTION
-            for s in self.monte_carlo
-            for o in MC_BAR_OUTPUTS
-        )
+        """The Monte Carlo verdict: the paired test's, or the plain test's without sensors."""
+        paired = self.mc_paired_passed
+        return self.mc_plain_passed if paired is None else paired
 
     @property
     def passed(self) -> bool:
@@ -207,6 +245,8 @@ class ValidationResult:
                 "scored": c.scored,
                 "bar": c.bar,
                 "passed": c.passed,
+                "rms_diff": conv(c.output, c.rms_diff)[0],
+                "agreement": c.agreement,
             }
             for c in self.cases
         ]
@@ -232,6 +272,15 @@ class ValidationResult:
                     "bar_fraction": MC_BAR_FRACTION,
                     "bar_outputs": list(MC_BAR_OUTPUTS),
                     "passed": self.mc_passed,
+                    "plain_passed": self.mc_plain_passed,
+                    "paired_passed": self.mc_paired_passed,
+                    "paired_fraction_inside": {
+                        o: _finite(self.mc_fraction(o, paired=True))
+                        for o in self.monte_carlo[0].outputs
+                    },
+                    "verdict_of": "paired test (each run minus its constant draws' linear "
+                    "response against the other sources' covariance); the plain test is "
+                    "reported",
                     "multiple_comparison_rule": "fraction of tested output times inside the "
                     "pointwise 99 % chi-square band >= 95 % for every position and velocity "
                     "output and every seed (times are strongly correlated; see "
@@ -244,6 +293,9 @@ class ValidationResult:
                                 o: _finite(v.fraction_inside) for o, v in s.outputs.items()
                             },
                             "outputs": {o: v.summary() for o, v in s.outputs.items()},
+                            "paired": None
+                            if s.paired is None
+                            else {o: v.summary() for o, v in s.paired.items()},
                             "horizontal_position_rms_ratio": s.horizontal_rms_ratio,
                         }
                         for s in self.monte_carlo
@@ -284,6 +336,17 @@ class ValidationResult:
                 ],
                 "worst_nrms": worst,
                 "worst_nrms_10x": worst10,
+                "within_one_pulse": [
+                    {
+                        "case": c.case.label,
+                        "output": c.output,
+                        "duration_s": c.duration,
+                        "nrms": _finite(c.nrms),
+                        "rms_diff": conv(c.output, c.rms_diff)[0],
+                        "floor": conv(c.output, c.floor)[0],
+                    }
+                    for c in self.within_one_pulse()
+                ],
                 "monte_carlo_passed": self.mc_passed,
                 "analytic_passed": all(a.passed for a in self.analytic),
             },
@@ -537,7 +600,15 @@ def run_validation(
                     **sim_opts,
                 ).as_nav_result()
             outs, hp = compare_monte_carlo(mc, bud_mc.covariance, floors, confidence=confidence)
-            mc_seeds.append(MonteCarloSeed(seed, outs, hp, _time.perf_counter() - t1))
+            paired = None
+            if ss is not None and seed is not None:
+                r = bud_mc.responses
+                const = [n for n in r.names if r.sources.kinds[r.sources.index(n)] == "constant"]
+                W = constant_draws(ss, const, seed, n_runs)
+                paired = compare_paired_monte_carlo(
+                    mc, r, bud_mc.covariance, W, const, floors, confidence=confidence
+                )
+            mc_seeds.append(MonteCarloSeed(seed, outs, hp, _time.perf_counter() - t1, paired))
             step(f"Monte Carlo seed {seed}")
         seconds["monte_carlo"] = _time.perf_counter() - t0
 
