@@ -53,3 +53,40 @@ def test_noise_floors_from_quantization():
     # a set without quantization falls back to the thesis's pulses
     fi = noise_floors(load_sensor_set("ideal"), THESIS_EARTH)
     assert fi == pytest.approx(f, rel=1e-12)
+
+
+def _cancelling_group(scale_error: float = 0.0):
+    """Two 147 m Schuler-like contributions that cancel to a 2.4 m rms residue (the
+    thesis-aligned ``gyro.bias`` group's latitude), a linearization error of 2 % of the residue,
+    and optionally a relative model error in one contribution."""
+    t = np.linspace(0.0, 1800.0, 1801)
+    ws = 2.0 * np.pi / 5060.0
+    a = 147.0 * np.sqrt(2.0) * np.sin(ws * t)
+    b = -(a - 2.4 * np.sqrt(2.0) * np.sin(3.0 * ws * t))
+    nl = a + b
+    lin = nl + 0.02 * nl[::-1] + scale_error * a
+    return lin, nl
+
+
+def test_within_one_pulse_is_its_own_verdict():
+    from linerr.validate.metrics import NRMS_BAR
+
+    lin, nl = _cancelling_group()
+    c = compare(lin, nl, floor=0.25)
+    assert c.scored and c.nrms > NRMS_BAR["position"]
+    assert c.rms_diff < 0.25 and c.within_floor
+    assert c.verdict(NRMS_BAR["position"]) == (True, "within one pulse")
+    assert c.verdict(None) == (None, "no bar")
+    ok = compare(nl * 1.001, nl, floor=0.25)
+    assert ok.verdict(0.01) == (True, "nrms")
+    low = compare(nl * 0.01, nl * 0.01, floor=0.25)
+    assert low.verdict(0.01) == (None, "not scored")
+
+
+@pytest.mark.parametrize("error", [0.01, -0.01, 0.005])
+def test_within_one_pulse_still_fails_a_model_error(error):
+    """A 0.5-1 % error in one 147 m contribution leaves 0.7-1.5 m rms: fails both rules."""
+    lin, nl = _cancelling_group(error)
+    c = compare(lin, nl, floor=0.25)
+    assert not c.within_floor
+    assert c.verdict(0.01) == (False, "fails")

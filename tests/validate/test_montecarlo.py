@@ -171,3 +171,112 @@ def test_linear_sigmas_leave_out_the_lags(thesis_trajectory: Any) -> None:
     only_bias = b.covariance.sigma("baro.bias.alt")["alt"][:300]
     np.testing.assert_array_equal(sig["alt"], only_bias)
     assert b.covariance.sigma()["alt"][150] > 1.01 * only_bias[150]  # in the descent
+
+
+def _paired_case(
+    draw_scale: float = 1.0, response_scale: float = 1.0, noise_scale: float = 1.0, seed: int = 3
+):
+    """A synthetic Monte Carlo: two constants with known per-unit responses (a Schuler-like
+    sine and a ramp) plus white noise of known sigma, on every output (lat / lon in rad)."""
+    from linerr.earth import THESIS_EARTH
+    from linerr.errormodel.layout import LINEAR_OUTPUTS
+    from linerr.validate.montecarlo import MC_OUTPUTS
+
+    rng = np.random.default_rng(seed)
+    n, k = 1000, 120
+    t = np.arange(k, dtype=float)
+    y = np.stack([np.sin(t / 20.0), t / k], axis=1)  # per-unit responses (k, 2)
+    tol = np.array([2.0, 1.0])
+    W = rng.standard_normal((n, 2)) * tol
+    W *= draw_scale / W.std(axis=0, ddof=1) * tol  # the sample of constants off by draw_scale
+    noise = 0.05 * (1.0 + t / k)
+    R = THESIS_EARTH.a
+    hist = {}
+    for o in MC_OUTPUTS:
+        x = W @ y.T + rng.standard_normal((n, k)) * noise
+        hist[o] = x / R if o in ("lat", "lon") else x
+    mc = SimpleNamespace(
+        histories=hist,
+        n_runs=n,
+        time_s=t,
+        earth=THESIS_EARTH,
+        truth_lat=np.zeros(k),
+        truth_alt=np.zeros(k),
+    )
+    linear = np.zeros((k, len(LINEAR_OUTPUTS), 2))
+    linear[:] = response_scale * y[:, None, :]
+    responses = SimpleNamespace(names=("c.a", "c.b"), linear=linear)
+    const_sigma = np.sqrt((y**2) @ (tol**2))
+
+    class Cov:
+        names = ("c.a", "c.b", "n.w")
+
+        def sigma(self, only=None):
+            only = self.names if only is None else only
+            s2 = (noise_scale * noise) ** 2 * ("n.w" in only)
+            if "c.a" in only:
+                s2 = s2 + const_sigma**2
+            sig = np.sqrt(s2)
+            out = {o: sig for o in LINEAR_OUTPUTS}
+            out["horizontal_position"] = np.sqrt(2.0) * sig
+            return out
+
+    return mc, responses, Cov(), W
+
+
+def _fractions(out):
+    return min(v.fraction_inside for v in out.values())
+
+
+def test_paired_monte_carlo_passes_a_right_model_that_the_plain_test_fails():
+    """Constants whose sample happens to be 6 % wide (seed 2 of thesis-aligned): the plain test
+    fails over the whole profile at once, the paired test (constants removed run by run) passes."""
+    from linerr.validate import compare_monte_carlo
+    from linerr.validate.montecarlo import MC_OUTPUTS, compare_paired_monte_carlo
+
+    mc, resp, cov, W = _paired_case(draw_scale=1.06)
+    floors = dict.fromkeys(MC_OUTPUTS, 0.0)
+    plain, _ = compare_monte_carlo(mc, cov, floors)
+    assert _fractions(plain) < 0.95
+    paired = compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.b"], floors)
+    assert _fractions(paired) >= 0.95
+
+
+@pytest.mark.parametrize(
+    ("response_scale", "noise_scale"), [(1.05, 1.0), (0.95, 1.0), (1.0, 1.1), (1.0, 0.9)]
+)
+def test_paired_monte_carlo_catches_model_errors(response_scale, noise_scale):
+    """A wrong scale of the constants' linear response, or a wrong noise density, fails."""
+    from linerr.validate.montecarlo import MC_OUTPUTS, compare_paired_monte_carlo
+
+    mc, resp, cov, W = _paired_case(response_scale=response_scale, noise_scale=noise_scale)
+    floors = dict.fromkeys(MC_OUTPUTS, 0.0)
+    paired = compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.b"], floors)
+    assert _fractions(paired) < 0.5
+    good = compare_paired_monte_carlo(
+        *_paired_case()[:3], _paired_case()[3], ["c.a", "c.b"], floors
+    )
+    assert _fractions(good) >= 0.95
+
+
+def test_paired_monte_carlo_bad_inputs():
+    from linerr.validate.montecarlo import MC_OUTPUTS, compare_paired_monte_carlo
+
+    mc, resp, cov, W = _paired_case()
+    floors = dict.fromkeys(MC_OUTPUTS, 0.0)
+    with pytest.raises(LinerrError, match=r"draws have shape \(1000, 1\)"):
+        compare_paired_monte_carlo(mc, resp, cov, W[:, :1], ["c.a", "c.b"], floors)
+    with pytest.raises(LinerrError, match="no deterministic response for c.z"):
+        compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.z"], floors)
+
+
+def test_constant_draws_replay_the_engine():
+    """The replayed draws are the values the Monte Carlo engine used (same generator)."""
+    from linerr.nav import run_seed
+    from linerr.sensors import load_sensor_set, make_draw
+    from linerr.validate.montecarlo import constant_draws
+
+    ss = load_sensor_set("thesis-laser")
+    W = constant_draws(ss, ["gyro.bias.x", "accel.bias.y"], 2, 3)
+    d = make_draw(ss, mode="random", rng=np.random.default_rng(run_seed(2, 1)))
+    assert W[1].tolist() == [d.value("gyro.bias.x"), d.value("accel.bias.y")]
