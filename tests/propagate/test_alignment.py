@@ -209,3 +209,37 @@ def test_bad_initial_error_name(thesis_trajectory: Any) -> None:
         simulate(thesis_trajectory, None, initial={"init.attitude.heading": 1e-3})
     with pytest.raises(LinerrError, match=r"initial\['init.velocity.up'\] = nan"):
         simulate(thesis_trajectory, None, initial={"init.velocity.up": float("nan")})
+
+
+def test_gyro_bias_group_agrees_within_one_pulse(
+    aligned_budget: Any, thesis_budget: Any, thesis_scenario: Any, thesis_trajectory: Any
+) -> None:
+    """The aligned ``gyro.bias`` group's latitude: the gyrocompass heading nearly cancels the
+    east bias's Schuler error, so the NRMS exceeds the 1 % bar on a 2 m residue, while the RMS
+    difference is a fraction of the 0.25 m position floor ("within one pulse"). A 1 % error in
+    the alignment part of the response (the gyrocompass heading's) fails the rule: the guard is
+    not a free pass."""
+    from linerr.nav import simulate
+    from linerr.validate.cases import difference, linear_outputs, nonlinear_outputs
+    from linerr.validate.metrics import compare, noise_floors
+
+    sc = dataclasses.replace(thesis_scenario, alignment=ALIGN)
+    opts = sc.simulator_options()
+    ss = sc.sensors()
+    names = [n for n in aligned_budget.responses.names if n.startswith("gyro.bias.")]
+    ideal = nonlinear_outputs(simulate(thesis_trajectory, None, **opts))
+    res = simulate(thesis_trajectory, ss, only=names, **opts)
+    nl = difference(nonlinear_outputs(res), ideal)
+    lin = linear_outputs(aligned_budget.responses, names, 1.0, len(res.time_s))
+    floor = noise_floors(ss, thesis_trajectory.earth)["lat"]
+    c = compare(lin["lat"], nl["lat"], floor)
+    assert c.scored
+    passed, how = c.verdict(NRMS_BAR["position"])
+    assert passed and how in ("nrms", "within one pulse"), (c.nrms, c.rms_diff)
+    assert c.rms_diff < 0.5 * floor
+    # the parts: the biases from a truth start and the alignment's (their difference)
+    start = linear_outputs(thesis_budget.responses, names, 1.0, len(res.time_s))["lat"]
+    part = lin["lat"] - start
+    assert np.sqrt(np.mean(part**2)) > 40.0 * np.sqrt(np.mean(nl["lat"] ** 2))  # cancellation
+    wrong = compare(lin["lat"] + 0.01 * part, nl["lat"], floor)
+    assert wrong.verdict(NRMS_BAR["position"]) == (False, "fails"), wrong.rms_diff
