@@ -235,7 +235,8 @@ def test_gyro_bias_group_agrees_within_one_pulse(
     c = compare(lin["lat"], nl["lat"], floor)
     assert c.scored
     passed, how = c.verdict(NRMS_BAR["position"])
-    assert passed and how in ("nrms", "within one pulse"), (c.nrms, c.rms_diff)
+    assert passed, (c.nrms, c.rms_diff)
+    assert how in ("nrms", "within one pulse")
     assert c.rms_diff < 0.5 * floor
     # the parts: the biases from a truth start and the alignment's (their difference)
     start = linear_outputs(thesis_budget.responses, names, 1.0, len(res.time_s))["lat"]

@@ -73,8 +73,10 @@ def test_within_one_pulse_is_its_own_verdict():
 
     lin, nl = _cancelling_group()
     c = compare(lin, nl, floor=0.25)
-    assert c.scored and c.nrms > NRMS_BAR["position"]
-    assert c.rms_diff < 0.25 and c.within_floor
+    assert c.scored
+    assert c.nrms > NRMS_BAR["position"]
+    assert c.rms_diff < 0.25
+    assert c.within_floor
     assert c.verdict(NRMS_BAR["position"]) == (True, "within one pulse")
     assert c.verdict(None) == (None, "no bar")
     ok = compare(nl * 1.001, nl, floor=0.25)

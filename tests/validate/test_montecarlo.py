@@ -217,7 +217,7 @@ def _paired_case(
             if "c.a" in only:
                 s2 = s2 + const_sigma**2
             sig = np.sqrt(s2)
-            out = {o: sig for o in LINEAR_OUTPUTS}
+            out = dict.fromkeys(LINEAR_OUTPUTS, sig)
             out["horizontal_position"] = np.sqrt(2.0) * sig
             return out
 
@@ -266,7 +266,7 @@ def test_paired_monte_carlo_bad_inputs():
     floors = dict.fromkeys(MC_OUTPUTS, 0.0)
     with pytest.raises(LinerrError, match=r"draws have shape \(1000, 1\)"):
         compare_paired_monte_carlo(mc, resp, cov, W[:, :1], ["c.a", "c.b"], floors)
-    with pytest.raises(LinerrError, match="no deterministic response for c.z"):
+    with pytest.raises(LinerrError, match=r"no deterministic response for c\.z"):
         compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.z"], floors)
 
 
