@@ -349,7 +349,7 @@ def compare_paired_monte_carlo(
     Returns
     -------
     dict of str to McOutput
-        Against the sigma of every source except ``names`` (module docstring).
+        Against the sigma of every source except ``names`` and the lags (module docstring).
 
     Raises
     ------
@@ -369,7 +369,15 @@ def compare_paired_monte_carlo(
     cols = [list(responses.names).index(x) for x in names]
     hist = mc_histories(mc)
     nt = hist["roll"].shape[1]
-    rest = [x for x in covariance.names if x not in names]
+    # the other sources, less the lags: a lag time constant is nominal, the same in every run,
+    # so its response is part of the runs' common mean, which the sample deviation removes
+    table = getattr(getattr(covariance, "responses", None), "sources", None)
+    lags = (
+        set()
+        if table is None
+        else {n for n, k in zip(table.names, table.kinds, strict=True) if k == "lag"}
+    )
+    rest = [x for x in covariance.names if x not in names and x not in lags]
     sig = covariance.sigma(rest)
     band = chi2_sigma_band(n, confidence)
     time = np.asarray(mc.time_s, dtype=float)

@@ -603,7 +603,14 @@ def run_validation(
             paired = None
             if ss is not None and seed is not None:
                 r = bud_mc.responses
-                const = [n for n in r.names if r.sources.kinds[r.sources.index(n)] == "constant"]
+                # the sensor constants (replayable from each run's generator; other constant
+                # sources, e.g. a given alignment's initial errors, stay in the covariance)
+                sensor_names = {str(x.name) for x in ss.sources}
+                const = [
+                    n
+                    for n in r.names
+                    if r.sources.kinds[r.sources.index(n)] == "constant" and n in sensor_names
+                ]
                 W = constant_draws(ss, const, seed, n_runs)
                 paired = compare_paired_monte_carlo(
                     mc, r, bud_mc.covariance, W, const, floors, confidence=confidence
