@@ -278,12 +278,15 @@ def constant_draws(
     *,
     only: Any = None,
     scale: Any = None,
+    alignment: Any = None,
+    baro: Any = None,
 ) -> FloatArray:
     """The constant terms' values of every run of a Monte Carlo, replayed.
 
     :mod:`linerr.nav.montecarlo` draws run ``i``'s terms first from
-    ``default_rng(run_seed(seed, i))`` with :func:`linerr.sensors.make_draw` (``mode="random"``);
-    the same call gives the same values.
+    ``default_rng(run_seed(seed, i))`` with :func:`linerr.sensors.make_draw` (``mode="random"``),
+    then a ``given`` alignment's initial errors, then the baro bias and scale factor
+    (:meth:`linerr.baro.BaroErrors.random`); the same calls give the same values.
 
     Parameters
     ----------
@@ -295,6 +298,10 @@ def constant_draws(
     n_runs : int
     only, scale
         As given to the Monte Carlo (its ``only`` / ``scale``).
+    alignment : Alignment, optional
+        A ``given`` alignment's draw is stepped over (its values are not returned).
+    baro : BaroErrors, optional
+        The baro terms: ``baro.bias.alt`` and ``baro.scale_factor.alt`` may be in ``names``.
 
     Returns
     -------
@@ -309,9 +316,15 @@ def constant_draws(
     for i in range(int(n_runs)):
         rng = np.random.default_rng(run_seed(seed, i))
         draw = make_draw(sensor_set, mode="random", rng=rng, only=only, scale=scale)
+        values = {n: draw.value(n) for n in names if n in draw.enabled}
+        if alignment is not None and alignment.mode == "given":
+            rng.standard_normal(len(alignment.init_tolerances()))
+        if baro is not None:
+            b = baro.random(rng)
+            values["baro.bias.alt"] = float(b.bias)
+            values["baro.scale_factor.alt"] = float(b.scale_factor)
         for j, n in enumerate(names):
-            if n in draw.enabled:
-                W[i, j] = draw.value(n)
+            W[i, j] = values.get(n, 0.0)
     return W
 
 

@@ -606,12 +606,14 @@ def run_validation(
                 # the sensor constants (replayable from each run's generator; other constant
                 # sources, e.g. a given alignment's initial errors, stay in the covariance)
                 sensor_names = {str(x.name) for x in ss.sources}
+                if baro is not None:
+                    sensor_names |= {"baro.bias.alt", "baro.scale_factor.alt"}
                 const = [
                     n
                     for n in r.names
                     if r.sources.kinds[r.sources.index(n)] == "constant" and n in sensor_names
                 ]
-                W = constant_draws(ss, const, seed, n_runs)
+                W = constant_draws(ss, const, seed, n_runs, alignment=align, baro=baro)
                 paired = compare_paired_monte_carlo(
                     mc, r, bud_mc.covariance, W, const, floors, confidence=confidence
                 )
