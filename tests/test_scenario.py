@@ -320,12 +320,20 @@ def test_bundled_alignment_modes() -> None:
         600.0,
         600.0,
     )
-    # everything else is the thesis mission
+    # the thesis mission and sensor set, plus the issue-19 terms (thesis itself unchanged)
     th = load_scenario("thesis")
     assert sc.analysis == th.analysis
     assert sc.limits == th.limits
-    assert sc.sensors_raw == th.sensors_raw
     assert sc.profile_raw == th.profile_raw
+    assert sc.sensors_raw["set"] == th.sensors_raw["set"]
+    extra = {k: v for k, v in sc.sensors_raw.items() if k != "set"}
+    assert set(extra) == {"gyro", "accel"}
+    assert all(set(v) == {"bias_instability"} for v in extra.values())
+    assert set(th.sensors_raw) == {"set"}
+    assert sc.gravity() is not None
+    assert sc.baro() is not None
+    assert th.gravity() is None
+    assert th.baro() is None
 
 
 def test_with_alignment() -> None:

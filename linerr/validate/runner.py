@@ -171,8 +171,11 @@ class ValidationResult:
         tests = [s.paired if paired else s.outputs for s in self.monte_carlo]
         if any(t is None for t in tests):
             return None
+        # paired: an output whose residual sigma stays below its noise floor (e.g. altitude once
+        # the constants are removed, without baro terms) has nothing to test and passes
         return all(
-            t[o].n_tested > 0 and t[o].fraction_inside >= MC_BAR_FRACTION
+            (t[o].n_tested > 0 and t[o].fraction_inside >= MC_BAR_FRACTION)
+            or (paired and t[o].n_tested == 0)
             for t in tests
             if t is not None
             for o in MC_BAR_OUTPUTS
