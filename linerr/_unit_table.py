@@ -52,6 +52,7 @@ UNITS: dict[str, tuple[float, tuple[tuple[str, float], ...]]] = {
     "m/s/sqrt(hr)": (0.016666666666666666, (("meter", 1.0), ("second", -1.5))),
     "m/s/sqrt(s)": (1.0, (("meter", 1.0), ("second", -1.5))),
     "m/s^2": (1.0, (("meter", 1.0), ("second", -2.0))),
+    "mGal": (1e-05, (("meter", 1.0), ("second", -2.0))),
     "meru": (7.272205216643039e-08, (("radian", 1.0), ("second", -1.0))),
     "mg": (0.00980665, (("meter", 1.0), ("second", -2.0))),
     "mi": (1609.344, (("meter", 1.0),)),
