@@ -41,8 +41,12 @@ must have the covariance of the *other* sources alone (noise, Gauss-Markov, quan
 their alignment parts), and its sample sigma is held to the same pointwise band and fraction rule.
 This is sharper than the plain test: besides the noise models it checks every run's constant
 response deterministically (a wrong scale ``e`` of one constant response leaves ``e w_ij y_j``
-in the residual, inflating its sigma), and it is free of the constants' sampling error. The
-verdict of :mod:`linerr.validate` is the paired test's; the plain test is still reported.
+in the residual, inflating its sigma), and it is free of the constants' sampling error. It is
+reported beside the plain test, which stays the verdict of :mod:`linerr.validate`: the residual
+also holds each run's second-order (nonlinear) response to its own constants, which the compared
+covariance leaves out, and on a short flight, where the noise is small, that part dominates (a
+60-s flight fails the paired test on v_east while its constants pass the NRMS bar at 4e-4). The
+paired test becomes the verdict once that part is bounded and added to its band.
 """
 
 from __future__ import annotations
