@@ -20,6 +20,7 @@ from linerr.fileio import (
     write_json,
     write_text,
 )
+from tests.environment import needs
 
 
 def _mode(path: Path) -> int:
@@ -87,8 +88,7 @@ def test_unencodable_json_writes_nothing(tmp_path: Path) -> None:
 
 
 def test_disk_full_is_a_failure_naming_the_file(tmp_path: Path) -> None:
-    if not Path("/dev/full").exists():
-        pytest.skip("needs /dev/full")
+    needs(Path("/dev/full").exists(), "/dev/full")
     # /dev/full is a device: written into, and every write fails with ENOSPC
     with pytest.raises(OutputWriteError, match=r"--json /dev/full: cannot write: No space"):
         write_json("/dev/full", {"x": 1}, field="--json")

@@ -15,8 +15,7 @@ import linerr.report as report
 from linerr.fileio import output_folder
 from linerr.report import fmt_num, write_report
 from linerr.scenario import bundled_scenario_text, load_scenario
-
-CHROMIUM = Path("/usr/bin/chromium")
+from tests.environment import CHROMIUM, headless_chromium, needs_chromium
 
 
 def _short_scenario(folder: Path) -> Path:
@@ -196,8 +195,8 @@ def test_optional_section_failure_is_reported(built: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium")
 def test_html_renders_in_headless_chromium(built: Path, tmp_path: Path) -> None:
+    needs_chromium()
     shot = tmp_path / "shot.png"
     proc = subprocess.run(
         [
@@ -285,21 +284,8 @@ def test_files_are_readable_by_colleagues_and_histories_are_one_netcdf(built: Pa
 
 @pytest.fixture(scope="module")
 def browser() -> Any:
-    import shutil
-
-    driver_path = shutil.which("chromedriver") or "/usr/bin/chromedriver"
-    if not CHROMIUM.exists() or not Path(driver_path).exists():
-        pytest.skip("needs Debian's chromium and chromium-driver")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = str(CHROMIUM)
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1280,900"):
-        opts.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(driver_path), options=opts)
-    yield driver
-    driver.quit()
+    with headless_chromium(1280, 900) as driver:
+        yield driver
 
 
 @pytest.mark.slow

@@ -4,7 +4,6 @@ recomputed CEP rate read from the page and compared with Python's budget at the 
 
 from __future__ import annotations
 
-import shutil
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -13,9 +12,7 @@ import numpy as np
 import pytest
 
 from linerr.report.whatif import MAX_POINTS, render_whatif, whatif_payload
-
-CHROMIUM = Path("/usr/bin/chromium")
-DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+from tests.environment import headless_chromium
 
 
 def _scaled_set(sensor_set: Any, scales: dict[str, float]) -> Any:
@@ -85,24 +82,8 @@ def test_end_values_are_the_budgets_own(payload: dict[str, Any], thesis_budget: 
 
 @pytest.fixture(scope="module")
 def browser() -> Any:
-    if not CHROMIUM.exists() or not Path(DRIVER).exists():
-        pytest.skip("needs Debian's chromium and chromium-driver")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = str(CHROMIUM)
-    for flag in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-dev-shm-usage",
-        "--window-size=1400,1000",
-    ):
-        opts.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
-    yield driver
-    driver.quit()
+    with headless_chromium(1400, 1000) as driver:
+        yield driver
 
 
 def _page(payload: dict[str, Any], folder: Path) -> str:

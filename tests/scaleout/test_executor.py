@@ -13,6 +13,7 @@ import pytest
 
 from linerr.errors import LinerrError
 from linerr.scaleout.executor import check_scheduler
+from tests.environment import needs
 
 
 @pytest.mark.parametrize(
@@ -78,8 +79,8 @@ def test_ctrl_c_one_line_exit_130_everything_stopped(tmp_path: Path, scheduler: 
     """SIGINT to the whole process group, as a terminal sends it, in the middle of a study."""
     if scheduler == "local":
         pytest.importorskip("distributed")
-    if scheduler is None and not Path("/proc/self/task").exists():
-        pytest.skip("needs /proc to see the pool's workers")
+    if scheduler is None:
+        needs(Path("/proc/self/task").exists(), "/proc to see the pool's workers")
     scenario = tmp_path / "s.toml"
     scenario.write_text(_SCENARIO)
     store = tmp_path / "study"
