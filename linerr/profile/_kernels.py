@@ -112,6 +112,18 @@ def _wrap(a: float) -> float:
 
 
 @njit(cache=True)
+def _fold_latitude(lat_u: float) -> tuple[float, bool]:
+    """Unwrapped latitude (rad) folded into [-pi/2, pi/2], and whether it went over a pole
+    (longitude then turns by pi and heading by pi)."""
+    w = _wrap(lat_u)
+    if w > 0.5 * _PI:
+        return _PI - w, True
+    if w < -0.5 * _PI:
+        return -_PI - w, True
+    return w, False
+
+
+@njit(cache=True)
 def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
     """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
     c_lat = 2
@@ -167,15 +179,7 @@ def _state(
     idx[4] = p
     y = (t - pos[p, 0]) / pos[p, 1]
     lat_u, alt = _horner2(pos, p, y, m)
-    w = _wrap(lat_u)
-    flip = False
-    lat = w
-    if w > 0.5 * _PI:
-        lat = _PI - w
-        flip = True
-    elif w < -0.5 * _PI:
-        lat = -_PI - w
-        flip = True
+    lat, flip = _fold_latitude(lat_u)
     if flip:
         psi = psi + _PI
     cp = math.cos(psi)
@@ -343,15 +347,7 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
         lon = _legendre_series(leg, p, stride, basis, m)
         alt = _legendre_series(leg, p, 2 * stride, basis, m)
         wander = _legendre_series(leg, p, 3 * stride, basis, m)
-        w = _wrap(lat_u)
-        lat = w
-        flip = False
-        if w > 0.5 * _PI:
-            lat = _PI - w
-            flip = True
-        elif w < -0.5 * _PI:
-            lat = -_PI - w
-            flip = True
+        lat, flip = _fold_latitude(lat_u)
         out[k, 16] = lat
         out[k, 17] = lon + _PI if flip else lon
         out[k, 18] = alt

@@ -210,6 +210,35 @@ def linear_sigmas(covariance: Any, n: int) -> dict[str, FloatArray]:
     return out
 
 
+def _band_test(
+    output: str,
+    time: FloatArray,
+    sample_sigma: FloatArray,
+    linear_sigma: FloatArray,
+    floor: float,
+    band: tuple[float, float],
+) -> McOutput:
+    """The pointwise chi-square band test of one output (module docstring): tested at t > 0
+    where the linear sigma is above the floor and the sample sigma positive."""
+    s, sl = sample_sigma, linear_sigma
+    tested = (time > 0) & (sl > floor) & (s > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
+    inside = tested & (ratio >= band[0]) & (ratio <= band[1])
+    k = int(tested.sum())
+    return McOutput(
+        output=output,
+        time=time,
+        sample_sigma=s,
+        linear_sigma=sl,
+        tested=tested,
+        inside=inside,
+        band=band,
+        fraction_inside=float(inside.sum() / k) if k else float("nan"),
+        n_tested=k,
+    )
+
+
 def compare_monte_carlo(
     mc: Any,
     covariance: Any,
@@ -245,22 +274,7 @@ def compare_monte_carlo(
     for o in MC_OUTPUTS:
         s = hist[o].std(axis=0, ddof=1)
         sl = lin[o]
-        tested = (time > 0) & (sl > floors[o]) & (s > 0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
-        inside = tested & (ratio >= band[0]) & (ratio <= band[1])
-        k = int(tested.sum())
-        out[o] = McOutput(
-            output=o,
-            time=time,
-            sample_sigma=s,
-            linear_sigma=sl,
-            tested=tested,
-            inside=inside,
-            band=band,
-            fraction_inside=float(inside.sum() / k) if k else float("nan"),
-            n_tested=k,
-        )
+        out[o] = _band_test(o, time, s, sl, floors[o], band)
     north = hist["lat"] - hist["lat"].mean(axis=0)
     east = hist["lon"] - hist["lon"].mean(axis=0)
     radial = np.sqrt(np.sum(north**2 + east**2, axis=0) / max(n - 1, 1))
@@ -405,20 +419,5 @@ def compare_paired_monte_carlo(
         resid = hist[o] - W @ y.T
         s = resid.std(axis=0, ddof=1)
         sl = np.asarray(sig[key], dtype=float)[:nt]
-        tested = (time > 0) & (sl > floors[o]) & (s > 0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
-        inside = tested & (ratio >= band[0]) & (ratio <= band[1])
-        k = int(tested.sum())
-        out[o] = McOutput(
-            output=o,
-            time=time,
-            sample_sigma=s,
-            linear_sigma=sl,
-            tested=tested,
-            inside=inside,
-            band=band,
-            fraction_inside=float(inside.sum() / k) if k else float("nan"),
-            n_tested=k,
-        )
+        out[o] = _band_test(o, time, s, sl, floors[o], band)
     return out
