@@ -14,9 +14,13 @@ barometric altimeter gives it with three classic error terms (plus white noise):
 
 so that the reference is ``h_ref = lag(h + b + s (h - h0))`` (``h`` the true altitude). The
 nonlinear simulator applies exactly that (:func:`corrupted_reference`); the linear model takes
-the reference error ``dh_ref = h_ref - h`` to first order in the three coefficients
-(:func:`reference_error_per_unit`): ``dh_ref = b + s (h - h0) - tau dh/dt`` (the lag linearised
-around the true altitude rate, as a sensor lag is around the true signal). It enters the vertical
+the reference error ``dh_ref = h_ref - h`` to first order in the bias and scale factor
+(:func:`reference_error_per_unit`): ``dh_ref = b + s (h - h0) - tau L(dh/dt)``. The lag term is
+exact: ``1/(tau s + 1) - 1 = -tau s/(tau s + 1)``, so a lagged altitude is off by ``tau`` times
+the *lagged* altitude rate ``L(dh/dt)``. Its response per unit of ``tau`` is taken at the
+nominal lag (the secant in ``tau``; the one coupling left out, ``s tau L(dh/dt)``, is second order).
+A first-order ``-tau dh/dt`` would be off by ``tau^2 d2h/dt2``: 2.8 % NRMS of the lag's v_up
+response on the thesis mission at 0.5 s. It enters the vertical
 loop through the gains: ``dh' = ... + k1 dh_ref``, ``dv_up' = ... + k2 dh_ref``,
 ``x3' = ... - k3 dh_ref``.
 
@@ -53,6 +57,7 @@ __all__ = [
     "baro_toml",
     "corrupted_reference",
     "describe_baro",
+    "lag_coefficients",
     "parse_baro",
     "reference_error_per_unit",
 ]
@@ -287,9 +292,22 @@ def describe_baro(baro: BaroErrors | None) -> str:
     return ", ".join(f"{key} {_shown(baro, key)}" for key in BARO_KEYS)
 
 
-def _lag_coefficients(tau: float, T: float) -> tuple[float, float, float]:
-    """``(a0, a1, beta)`` of the exact first-order-hold response of ``1/(tau s + 1)``:
-    ``y_k = a0 x_k + a1 x_{k-1} + beta y_{k-1}`` (input linear between samples)."""
+def lag_coefficients(tau: float, T: float) -> tuple[float, float, float]:
+    """``(a0, a1, beta)`` of the exact first-order-hold response of ``1/(tau s + 1)``.
+
+    Parameters
+    ----------
+    tau : float
+        Time constant, s (> 0).
+    T : float
+        Sample interval, s (> 0).
+
+    Returns
+    -------
+    a0, a1, beta : float
+        ``y_k = a0 x_k + a1 x_{k-1} + beta y_{k-1}`` is exact for an input linear between
+        samples.
+    """
     r = T / tau
     beta = math.exp(-r)
     c = -math.expm1(-r) / r
@@ -321,7 +339,7 @@ def corrupted_reference(
     x = h + baro.bias + baro.scale_factor * (h - baro.reference_altitude)
     if baro.lag <= 0.0:
         return x
-    a0, a1, beta = _lag_coefficients(baro.lag, float(epoch))
+    a0, a1, beta = lag_coefficients(baro.lag, float(epoch))
     y = np.empty_like(x)
     y[0] = x[0] - baro.lag * (1.0 + baro.scale_factor) * float(climb_rate)
     for k in range(1, x.size):

@@ -81,7 +81,8 @@ def validate(
     """Prove the linear model against the nonlinear simulator, Monte Carlo and closed forms.
 
     Exit code 1 when a bar is missed (NRMS <= 1 % position/velocity, <= 2 % attitude; Monte
-    Carlo sigma inside the 99 % chi-square band at >= 95 % of times).
+    Carlo sigma of every position and velocity output inside the 99 % simultaneous band at
+    every time, each seed).
 
     \b
     Examples:

@@ -24,7 +24,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from linerr.errors import LinerrError
 
-__all__ = ["align_stationary", "aligned_attitude", "triad"]
+__all__ = [
+    "align_stationary",
+    "aligned_attitude",
+    "attitude_from_alignment",
+    "stationary_phase_increments",
+    "triad",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -113,6 +119,73 @@ def align_stationary(
     return triad(f_b, w_b, f_n, w_n)
 
 
+def stationary_phase_increments(
+    trajectory: Any, alignment: Any, gravity_n: ArrayLike | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """The exact IMU increments of the stationary phase before a trajectory.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        Its start point and initial attitude are the site's.
+    alignment : linerr.alignment.Alignment
+        A ``stationary`` alignment (its duration).
+    gravity_n : array_like, shape (3,), optional
+        The gravity disturbance ``dg^n`` (m/s^2, NED) at the site: the accelerometers sense
+        ``-C_b_n dg^n`` at rest, constant over the alignment (:mod:`linerr.gravity`).
+
+    Returns
+    -------
+    delta_theta, delta_v : ndarray, shape (n, 3)
+        rad and m/s per sensor interval, body axes.
+    """
+    from linerr.alignment import stationary_increments
+    from linerr.attitude import dcm_from_quat
+
+    rate = float(trajectory.sensor_rate)
+    C_true = np.asarray(dcm_from_quat(np.asarray(trajectory.quat_nb[0], dtype=float)))
+    dth, dv = stationary_increments(
+        trajectory.earth,
+        float(trajectory.lat[0]),
+        float(trajectory.alt[0]),
+        C_true,
+        alignment.duration,
+        rate,
+    )
+    if gravity_n is not None:
+        dg = np.asarray(gravity_n, dtype=float).reshape(3)
+        dv = dv - (C_true.T @ dg) / rate
+    return dth, dv
+
+
+def attitude_from_alignment(
+    trajectory: Any, alignment: Any, delta_theta: ArrayLike, delta_v: ArrayLike
+) -> FloatArray:
+    """The navigator's ``C_n_b`` from the measured increments of the stationary phase.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        Its start point (the site's latitude and altitude).
+    alignment : linerr.alignment.Alignment
+        A ``stationary`` alignment (its levelling window).
+    delta_theta, delta_v : array_like, shape (n, 3)
+        Gyro (rad) and accelerometer (m/s) outputs over the alignment.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+    """
+    from linerr.alignment import alignment_samples, stationary_reference
+
+    rate = float(trajectory.sensor_rate)
+    f_n, w_n = stationary_reference(
+        trajectory.earth, float(trajectory.lat[0]), float(trajectory.alt[0])
+    )
+    m = alignment_samples(alignment, rate)[1]
+    return align_stationary(delta_theta, delta_v, 1.0 / rate, f_n, w_n, levelling_samples=m)
+
+
 def aligned_attitude(
     trajectory: Any,
     sensor_set: Any,
@@ -123,12 +196,14 @@ def aligned_attitude(
     markov: tuple[FloatArray, FloatArray] | None = None,
     gravity_n: ArrayLike | None = None,
 ) -> FloatArray:
-    """Run the stationary phase before a trajectory and return the estimated ``C_n_b``.
+    """Run the stationary phase on its own and return the estimated ``C_n_b``.
 
     The vehicle is at rest at the trajectory's start point with its initial attitude; the exact
-    increments of that stationary phase go through the same sensor models with the same draw
-    (the constant terms keep their values; noise is drawn from ``rng`` independently of the
-    flight's), and :func:`align_stationary` estimates the attitude.
+    increments of that stationary phase (:func:`stationary_phase_increments`) go through the
+    sensor models with the draw (noise from ``rng``) and :func:`attitude_from_alignment`
+    estimates the attitude. :func:`linerr.nav.simulate` does not call this: it runs the
+    alignment and the flight through the sensors as one stream (quantizer remainders, lags and
+    bias instabilities carried from one into the other).
 
     Parameters
     ----------
@@ -140,33 +215,20 @@ def aligned_attitude(
     alignment : linerr.alignment.Alignment
         A ``stationary`` alignment.
     markov : (ndarray, ndarray), optional
-        The gyro and accelerometer bias-instability sequences over the alignment's samples (the
-        part before the flight of one continuous sequence,
-        :func:`linerr.sensors.markov_sequences`); default: drawn from ``rng`` here.
+        The gyro and accelerometer bias-instability sequences over the alignment's samples
+        (:func:`linerr.sensors.markov_sequences`); default: drawn from ``rng`` here.
     gravity_n : array_like, shape (3,), optional
-        The gravity disturbance ``dg^n`` (m/s^2, NED) at the site: the accelerometers sense
-        ``-C_b_n dg^n`` at rest, constant over the alignment (:mod:`linerr.gravity`).
+        The gravity disturbance ``dg^n`` (m/s^2, NED) at the site.
 
     Returns
     -------
     ndarray, shape (3, 3)
     """
-    from linerr.alignment import alignment_samples, stationary_increments, stationary_reference
-    from linerr.attitude import dcm_from_quat
-
-    earth = trajectory.earth
-    lat0 = float(trajectory.lat[0])
-    alt0 = float(trajectory.alt[0])
-    rate = float(trajectory.sensor_rate)
-    C_true = np.asarray(dcm_from_quat(np.asarray(trajectory.quat_nb[0], dtype=float)))
-    dth, dv = stationary_increments(earth, lat0, alt0, C_true, alignment.duration, rate)
-    if gravity_n is not None:
-        dg = np.asarray(gravity_n, dtype=float).reshape(3)
-        dv = dv - (C_true.T @ dg) / rate
+    dth, dv = stationary_phase_increments(trajectory, alignment, gravity_n)
     if sensor_set is not None:
         from linerr.sensors import corrupt_increments
 
-        dth, dv = corrupt_increments(dth, dv, 1.0 / rate, sensor_set, draw, rng, markov=markov)
-    f_n, w_n = stationary_reference(earth, lat0, alt0)
-    m = alignment_samples(alignment, rate)[1]
-    return align_stationary(dth, dv, 1.0 / rate, f_n, w_n, levelling_samples=m)
+        dth, dv = corrupt_increments(
+            dth, dv, 1.0 / float(trajectory.sensor_rate), sensor_set, draw, rng, markov=markov
+        )
+    return attitude_from_alignment(trajectory, alignment, dth, dv)

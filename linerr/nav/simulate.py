@@ -411,9 +411,11 @@ def simulate(
         exact increments before the sensor models; truth stays the rigid body. Default None
         (rigid instruments; results unchanged).
     alignment : linerr.alignment.Alignment, optional
-        A ``stationary`` alignment runs first (:func:`linerr.nav.align.aligned_attitude`: the
-        vehicle at rest at the start point, the same sensor models and draw, noise drawn from
-        ``rng`` after the flight's) and the navigator starts from the estimated attitude.
+        A ``stationary`` alignment runs first: the vehicle at rest at the start point, its
+        increments (:func:`linerr.nav.align.stationary_phase_increments`) and the flight's go
+        through the sensor models as one stream (one draw; quantizer remainders, lags, noise and
+        bias instabilities continuous), and the navigator starts from the attitude estimated on
+        the stationary part (:func:`linerr.nav.align.attitude_from_alignment`).
         ``truth`` and ``given`` change nothing here (a ``given`` alignment's errors are passed
         as ``initial``). Default None: start at truth.
     initial : mapping of str to float, optional
@@ -468,23 +470,33 @@ def simulate(
         dv = np.ascontiguousarray(disturbed_increments(trajectory, dv, dg_n), dtype=float)
         names = (*names, *gravity.active_sources)
     aligning = alignment is not None and alignment.mode == "stationary"
-    markov_align = markov_flight = None
-    if not ideal and aligning:
-        # one bias-instability sequence through the alignment and the flight (continuous)
-        from linerr.sensors import markov_sequences
+    dth_align = dv_align = None
+    if aligning:
+        # the INS runs through its alignment into the flight: one sensor stream, so the
+        # quantizer remainders, the lags and the bias instabilities carry over
+        from linerr.nav.align import stationary_phase_increments
 
-        assert sset is not None
-        from linerr.alignment import alignment_samples
-
-        n_align = alignment_samples(alignment, sensor_rate)[0]
-        g_seq, a_seq = markov_sequences(n_align + len(dtheta), dt, sset, draw, gen)
-        markov_align = (g_seq[:n_align], a_seq[:n_align])
-        markov_flight = (g_seq[n_align:], a_seq[n_align:])
+        dth_align, dv_align = stationary_phase_increments(
+            trajectory, alignment, None if dg_n is None else dg_n[0]
+        )
     if not ideal:
         from linerr.sensors import corrupt_increments
 
         assert sset is not None
-        dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen, markov=markov_flight)
+        if dth_align is not None and dv_align is not None:
+            n_align = len(dth_align)
+            th_all, v_all = corrupt_increments(
+                np.concatenate([dth_align, dtheta]),
+                np.concatenate([dv_align, dv]),
+                dt,
+                sset,
+                draw,
+                gen,
+            )
+            dth_align, dv_align = th_all[:n_align], v_all[:n_align]
+            dtheta, dv = th_all[n_align:], v_all[n_align:]
+        else:
+            dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen)
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)
     elif only is not None or scale is not None:
@@ -513,18 +525,10 @@ def simulate(
     lon0 = float(trajectory.lon[0])
     q_cn = np.array([math.cos(0.5 * alpha0), 0.0, 0.0, -math.sin(0.5 * alpha0)])
     q_nb0 = np.asarray(trajectory.quat_nb[0], dtype=float)
-    if aligning:
-        from linerr.nav.align import aligned_attitude
+    if dth_align is not None and dv_align is not None:
+        from linerr.nav.align import attitude_from_alignment
 
-        C_hat = aligned_attitude(
-            trajectory,
-            sset,
-            draw,
-            gen,
-            alignment,
-            markov=markov_align,
-            gravity_n=None if dg_n is None else dg_n[0],
-        )
+        C_hat = attitude_from_alignment(trajectory, alignment, dth_align, dv_align)
         q_nb0 = np.asarray(quat_from_dcm(C_hat), dtype=float)
     vel0 = np.asarray(trajectory.vel_n[0], dtype=float)
     alt0 = float(trajectory.alt[0])

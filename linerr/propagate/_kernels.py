@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "covariance_moments",
+    "first_order_hold_lag",
     "input_moments",
     "propagate_covariance",
     "propagate_responses",
@@ -350,3 +351,14 @@ def propagate_covariance(
                 Pn[i, j] = acc
                 Pn[j, i] = acc
     return P, var, cross
+
+
+@njit(cache=True, nogil=True)
+def first_order_hold_lag(x: Array, a0: float, a1: float, beta: float, y0: float) -> Array:
+    """``y_k = a0 x_k + a1 x_{k-1} + beta y_{k-1}``, ``y_0 = y0``: a first-order lag of a signal
+    linear between its samples (:func:`linerr.baro.lag_coefficients`)."""
+    y = np.empty_like(x)
+    y[0] = y0
+    for k in range(1, x.size):
+        y[k] = a0 * x[k] + a1 * x[k - 1] + beta * y[k - 1]
+    return y

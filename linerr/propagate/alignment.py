@@ -21,15 +21,31 @@ per-source superposition of :mod:`linerr.propagate.responses` stays exact.
 
 Noise sources leave a random residual: a white-noise (random-walk) density ``N`` averaged over a
 window ``T`` gives a mean error of variance ``N^2 / T`` on its axis, independent of the flight's
-later noise; a quantizer with remainder carry, ``w^2 / 12 / T^2`` (``2 w^2 / 12 / T^2`` for a
-window that starts mid-stream). Each residual is propagated from t = 0 like a constant source and
-added to that source's covariance (:func:`add_alignment_residuals`).
+later noise. Each residual is propagated from t = 0 like a constant source and added to that
+source's covariance (:func:`add_alignment_residuals`).
+
+A quantizer runs on from the alignment into the flight with its remainder carried (the simulator
+passes one sensor stream through both), so its alignment error is *not* independent of the
+flight's quantization. In the sawtooth form of :mod:`linerr.propagate.quantization`, with ``u``
+the remainder at the flight's start, the accumulated-output error over a window of ``S`` true
+pulses that ends there is ``d(0) - d(-S)``: its mean-rate error is ``(d(0) - d(-S)) / T``. Per
+Fourier mode ``n`` of the flight's covariance it is ``(1 - cos 2 pi n S) / T`` along the cosine
+coefficient and ``sin(2 pi n S) / T`` along the sine one, an initial state of that mode's
+response (:func:`quantization_initial_states`), exact for a known ``S``. In a Monte Carlo the
+window's pulses also carry the other sources' draws (a 0.01 deg/hr gyro bias moves a 10-min
+window by 3.8 pulses of 1.57 arcsec), a Gaussian spread ``sigma_S`` of the phase that averages the
+``d(-S)`` part: its mode coefficients are scaled by ``rho_n = exp(-2 pi^2 n^2 sigma_S^2)``
+(the characteristic function of the spread) and the rest of its variance,
+``w^2 sum_n (1 - rho_n^2) / (2 pi^2 n^2)`` (``w^2 / 12`` for a large spread), is an independent
+residual. ``sigma_S`` counts the constant, white-noise and bias-instability sources of the same
+sensor axis at their tolerances; the gravity disturbance's shift of an accelerometer window is
+left out (any accelerometer bias already spreads that window over hundreds of pulses).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -44,6 +60,7 @@ from linerr.alignment import (
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES
 from linerr.errormodel.model import ErrorModel, euler_rate_matrix
 from linerr.errors import LinerrError
+from linerr.propagate.quantization import QUANTIZATION_MODES
 
 __all__ = [
     "AlignmentMap",
@@ -51,6 +68,8 @@ __all__ = [
     "alignment_map",
     "initial_states",
     "markov_initial_states",
+    "quantization_initial_states",
+    "quantization_window_modes",
     "tilt_heading_map",
 ]
 
@@ -86,6 +105,12 @@ class AlignmentMap:
     samples : (int, int)
         Sensor samples of the alignment (gyro window) and of its levelling window (the last
         ones; :func:`linerr.alignment.alignment_samples`).
+    quantization_names : tuple of str
+        Quantization sources (:attr:`linerr.sensors.ErrorInputs.quantization_names` order).
+    quantization_euler : ndarray, shape (q, 2 n_modes, 3)
+        Roll, pitch, yaw error (rad) per unit coefficient of each Fourier mode of the flight's
+        quantization (cosine modes, then sine; module docstring): the part of the alignment's
+        quantization error that the flight's quantizer shares.
     """
 
     alignment: Alignment
@@ -99,11 +124,14 @@ class AlignmentMap:
     rate_euler: FloatArray
     attitude: FloatArray
     samples: tuple[int, int]
+    quantization_names: tuple[str, ...] = ()
+    quantization_euler: FloatArray = field(default_factory=lambda: np.zeros((0, 0, 3)))
 
     def __post_init__(self) -> None:
         for a in (
             "euler",
             "noise_euler",
+            "quantization_euler",
             "mean_force_b",
             "mean_rate_b",
             "force_euler",
@@ -211,14 +239,18 @@ def alignment_map(trajectory: Any, sensor_set: Any, alignment: Alignment) -> Ali
         A = A_w if sensor == "gyro" else A_f
         noise_names.append(name)
         noise_euler.append(E_inv @ (A[:, int(inputs.noise_axis[i])] * sigma))
+    quant_euler = []
     for i, name in enumerate(inputs.quantization_names):
         sensor = inputs.quantization_sensor[i]
-        starts = 1.0 if sensor == "gyro" or m == n else 2.0  # remainder known (0) at the start
+        axis = int(inputs.quantization_axis[i])
+        first = 0 if sensor == "gyro" else n - m
+        S, spread = _window_pulses(inputs, i, first, n, dt)
+        modes, residual = quantization_window_modes(S, spread, window[sensor])
+        A = E_inv @ (A_w if sensor == "gyro" else A_f)[:, axis]
         w = float(inputs.quantization_weight[i])
-        sigma = math.sqrt(starts * w * w / 12.0) / window[sensor]
-        A = A_w if sensor == "gyro" else A_f
         noise_names.append(name)
-        noise_euler.append(E_inv @ (A[:, int(inputs.quantization_axis[i])] * sigma))
+        noise_euler.append(A * (w * residual))
+        quant_euler.append(np.outer(modes, A))
     return AlignmentMap(
         alignment=alignment,
         names=tuple(inputs.names),
@@ -231,7 +263,103 @@ def alignment_map(trajectory: Any, sensor_set: Any, alignment: Alignment) -> Ali
         rate_euler=E_inv @ A_w,
         attitude=C,
         samples=(n, m),
+        quantization_names=tuple(inputs.quantization_names),
+        quantization_euler=np.array(quant_euler).reshape(
+            len(quant_euler), 2 * QUANTIZATION_MODES, 3
+        ),
     )
+
+
+def _window_pulses(inputs: Any, i: int, first: int, n: int, dt: float) -> tuple[float, float]:
+    """True pulses ``S`` of quantization source ``i``'s axis over samples ``first..n-1`` and the
+    one-sigma spread of the pre-quantization pulses there from the other sources on that axis
+    (module docstring)."""
+    from linerr.propagate.markov import window_mean_moments
+
+    pulses = np.asarray(inputs.quantization_pulses[i], dtype=float)
+    S = float(pulses[n - 1] - (pulses[first - 1] if first > 0 else 0.0))
+    sensor = inputs.quantization_sensor[i]
+    axis = int(inputs.quantization_axis[i])
+    w = float(inputs.quantization_weight[i])
+    k = n - first
+    var = 0.0
+    for j in range(len(inputs.names)):
+        if inputs.sensor[j] == sensor and int(inputs.axis[j]) == axis:
+            var += (float(inputs.tolerance[j]) * float(inputs.per_unit[j, first:n].sum())) ** 2
+    for j in range(len(inputs.noise_names)):
+        if inputs.noise_sensor[j] == sensor and int(inputs.noise_axis[j]) == axis:
+            var += float(inputs.noise_variance[j]) * k
+    for j in range(len(inputs.markov_names)):
+        if inputs.markov_sensor[j] == sensor and int(inputs.markov_axis[j]) == axis:
+            mean_var, _ = window_mean_moments(dt / float(inputs.markov_time[j]), k)
+            var += float(inputs.markov_sigma[j]) ** 2 * mean_var * (k * dt) ** 2
+    return S, math.sqrt(var) / w
+
+
+_RESIDUAL_TERMS = 20000  # modes summed for the independent residual; the rest in closed form
+
+
+def quantization_window_modes(
+    pulses: float, spread: float, window: float, n_modes: int = QUANTIZATION_MODES
+) -> tuple[FloatArray, float]:
+    """The alignment window's mean quantization error in the flight's Fourier modes.
+
+    Parameters
+    ----------
+    pulses : float
+        True pulses ``S`` over the window (it ends where the flight starts).
+    spread : float
+        One-sigma spread ``sigma_S`` of the window's pre-quantization pulses from the other
+        sources (0: known exactly).
+    window : float
+        Window length ``T``, s.
+    n_modes : int
+        Modes of the flight's covariance.
+
+    Returns
+    -------
+    modes : ndarray, shape (2 n_modes,)
+        Mean-rate error per unit pulse weight, 1/s, per unit coefficient of the cosine modes
+        then the sine modes: ``(1 - rho_n cos 2 pi n S) / T`` and ``rho_n sin(2 pi n S) / T``.
+    residual : float
+        One sigma of the independent rest per unit pulse weight, 1/s:
+        ``sqrt(sum_n (1 - rho_n^2) / (2 pi^2 n^2)) / T``.
+    """
+    nn = np.arange(1, n_modes + 1, dtype=float)
+    rho = np.exp(-2.0 * np.pi**2 * nn**2 * spread**2)
+    phase = 2.0 * np.pi * nn * (pulses - math.floor(pulses))
+    modes = np.concatenate([1.0 - rho * np.cos(phase), rho * np.sin(phase)]) / window
+    big = np.arange(1, _RESIDUAL_TERMS + 1, dtype=float)
+    lost = -np.expm1(-4.0 * np.pi**2 * big**2 * spread**2)  # 1 - rho_n^2
+    total = float(np.sum(lost / (2.0 * np.pi**2 * big**2)))
+    total += 1.0 / (2.0 * np.pi**2 * _RESIDUAL_TERMS) * float(lost[-1])  # the tail, 1/n^2 sum
+    return modes, math.sqrt(max(total, 0.0)) / window
+
+
+def quantization_initial_states(
+    model: ErrorModel, amap: AlignmentMap | None
+) -> dict[str, FloatArray]:
+    """Initial error state per unit coefficient of each flight quantization mode (the part of
+    the alignment's quantization error the flight shares; module docstring).
+
+    Parameters
+    ----------
+    model : ErrorModel
+    amap : AlignmentMap or None
+        None gives ``{}``.
+
+    Returns
+    -------
+    dict of str to ndarray, shape (11, 2 n_modes)
+        Quantization source -> initial states, cosine modes then sine, for
+        :func:`linerr.propagate.quantization.quantization_covariances` ``initial``.
+    """
+    if amap is None:
+        return {}
+    att = np.asarray(model.init_map[:, 0:3], dtype=float)
+    return {
+        name: att @ amap.quantization_euler[i].T for i, name in enumerate(amap.quantization_names)
+    }
 
 
 def _euler(trajectory: Any) -> FloatArray:

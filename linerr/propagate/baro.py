@@ -18,11 +18,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from linerr.baro import BARO_KINDS, BaroErrors, reference_error_per_unit
+from linerr.baro import BARO_KINDS, BaroErrors, lag_coefficients, reference_error_per_unit
 from linerr.errormodel.layout import N_STATES
 from linerr.errormodel.model import ErrorModel
 
-__all__ = ["BaroInputs", "baro_inputs", "baro_responses"]
+__all__ = ["BaroInputs", "baro_inputs", "baro_responses", "lagged_rate"]
 
 FloatArray = NDArray[np.float64]
 
@@ -43,7 +43,8 @@ class BaroInputs:
     tolerance, sign : ndarray, shape (n,)
         Tolerance (SI: m, ratio, s) and the sign of the deterministic value.
     per_unit : ndarray, shape (n, K+1)
-        Reference-altitude error per unit coefficient at the model's instants, m per SI unit.
+        Reference-altitude error per unit coefficient at the model's instants, m per SI unit
+        (the lag's: ``-L(dh/dt)`` at the nominal lag, :func:`lagged_rate`).
     """
 
     names: tuple[str, ...]
@@ -72,9 +73,13 @@ def baro_inputs(trajectory: Any, model: ErrorModel, baro: BaroErrors | None) -> 
         return None
     bounds = np.arange(model.n_steps + 1) * model.samples_per_step
     alt = np.asarray(trajectory.alt, dtype=float)[bounds]
-    climb = -np.asarray(trajectory.vel_n, dtype=float)[bounds, 2]
-    per = reference_error_per_unit(alt, climb, baro.reference_altitude)
+    climb = -np.asarray(trajectory.vel_n, dtype=float)[:, 2]
+    per = reference_error_per_unit(alt, climb[bounds], baro.reference_altitude)
     tol = baro.tolerances
+    if "baro.lag.alt" in tol:
+        per["baro.lag.alt"] = -lagged_rate(climb, baro.lag, 1.0 / float(trajectory.sensor_rate))[
+            bounds
+        ]
     names = tuple(tol)
     return BaroInputs(
         names=names,
@@ -83,6 +88,31 @@ def baro_inputs(trajectory: Any, model: ErrorModel, baro: BaroErrors | None) -> 
         sign=np.array([baro.signs[n] for n in names]),
         per_unit=np.array([per[n] for n in names]),
     )
+
+
+def lagged_rate(rate: FloatArray, tau: float, interval: float) -> FloatArray:
+    """``L(dh/dt)``: the altitude rate through the baro's first-order lag, from steady state.
+
+    Parameters
+    ----------
+    rate : ndarray, shape (n,)
+        True altitude rate at uniformly spaced samples, m/s.
+    tau : float
+        Lag time constant, s (> 0).
+    interval : float
+        Sample spacing, s.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        m/s. ``-tau`` times it is the lag's reference-altitude error (:mod:`linerr.baro`); the
+        recursion is the simulator's (first-order hold), here at the sensor rate.
+    """
+    from linerr.propagate._kernels import first_order_hold_lag
+
+    x = np.ascontiguousarray(rate, dtype=float)
+    a0, a1, beta = lag_coefficients(float(tau), float(interval))
+    return np.asarray(first_order_hold_lag(x, a0, a1, beta, float(x[0])))
 
 
 def _phi12(A: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -368,6 +368,7 @@ def error_budget(
         add_alignment_residuals,
         initial_states,
         markov_initial_states,
+        quantization_initial_states,
     )
 
     grav = None
@@ -391,6 +392,7 @@ def error_budget(
         responses,
         grav,
         markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
+        quantization_initial=quantization_initial_states(model, amap) or None,
     )
     if amap is not None:
         covariance = add_alignment_residuals(model, covariance, amap)

@@ -241,6 +241,7 @@ def propagate_covariance_budget(
     gravity: Any | None = None,
     *,
     markov_initial: Mapping[str, Any] | None = None,
+    quantization_initial: Mapping[str, FloatArray] | None = None,
 ) -> Covariance:
     """Covariance of every output, split by source.
 
@@ -259,6 +260,10 @@ def propagate_covariance_budget(
         The Gauss-Markov sources' initial states (``initial`` of
         :func:`linerr.propagate.markov.markov_contributions`; the alignment part,
         :func:`linerr.propagate.alignment.markov_initial_states`). Default: start at truth.
+    quantization_initial : mapping, optional
+        Quantization source -> initial state per unit mode coefficient, (11, 2 n_modes): the
+        alignment's share of the quantizer
+        (:func:`linerr.propagate.alignment.quantization_initial_states`). Default: none.
 
     Returns
     -------
@@ -330,6 +335,9 @@ def propagate_covariance_budget(
         _N,
         _E,
         rows,
+        initial=None
+        if not quantization_initial
+        else [quantization_initial.get(n) for n in quant_names],
     )
     for i, (P, var_out, cross_out) in enumerate(results):
         check_covariance(P, f"covariance of quantization source {quant_names[i]!r}", model.time)

@@ -57,6 +57,7 @@ from numpy.typing import NDArray
 
 from linerr.errormodel.layout import N_STATES
 from linerr.errormodel.model import ErrorModel
+from linerr.errors import LinerrError
 from linerr.propagate._kernels import (
     covariance_moments,
     input_moments,
@@ -150,11 +151,15 @@ def _approximate(
 
 
 def _responses(
-    model: ErrorModel, sensor: str | Sequence[str], axis: Any, rows: FloatArray
+    model: ErrorModel,
+    sensor: str | Sequence[str],
+    axis: Any,
+    rows: FloatArray,
+    X0: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Responses (K+1, 11, R) and (K+1, 14, R) to per-sample increment-error rows (R, N), each
     on its sensor axis (one for all, or one per row), integrated as the sensor inputs of
-    :func:`linerr.propagate.propagate`."""
+    :func:`linerr.propagate.propagate`, from initial states ``X0`` (11, R) (default zero)."""
     R = rows.shape[0]
     K = model.n_steps
     sensors = [sensor] * R if isinstance(sensor, str) else list(sensor)
@@ -175,9 +180,8 @@ def _responses(
         m0,
         m1,
     )
-    return propagate_responses(
-        model.Phi, model.G0, model.G1, model.H, m0, m1, np.zeros((N_STATES, R))
-    )
+    start = np.zeros((N_STATES, R)) if X0 is None else np.ascontiguousarray(X0, dtype=float)
+    return propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, start)
 
 
 def quantization_response(
@@ -246,6 +250,7 @@ def quantization_covariances(
     i_e: int,
     pulses: Sequence[FloatArray] | None = None,
     n_modes: int = QUANTIZATION_MODES,
+    initial: Sequence[FloatArray | None] | None = None,
 ) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
     """Covariance of each quantization source with a random start (module docstring).
 
@@ -266,6 +271,10 @@ def quantization_covariances(
         carried by the approximate split.
     n_modes : int
         Fourier modes taken exactly when ``pulses`` are given (all sources in one propagation).
+    initial : sequence of (ndarray (11, 2 n_modes) or None), optional
+        Per source, the initial error state per unit coefficient of each mode (cosine modes, then
+        sine): the alignment's share of the quantizer
+        (:func:`linerr.propagate.alignment.quantization_initial_states`). Needs ``pulses``.
 
     Returns
     -------
@@ -274,6 +283,11 @@ def quantization_covariances(
         position covariance (K+1,), m^2.
     """
     n_src = len(sensors)
+    if initial is not None and any(x is not None for x in initial) and pulses is None:
+        raise LinerrError(
+            "quantization_covariances: initial= (an alignment's share of the quantizer) needs "
+            "pulses= (the flight's modes)"
+        )
     if pulses is None or n_modes < 1:
         return [
             _approximate(model, sensors[i], axes[i], weights[i] ** 2 * OFFSET_VARIANCE, i_n, i_e)
@@ -285,8 +299,22 @@ def quantization_covariances(
     nm = int(n_modes)
     rows = np.concatenate([_mode_rows(pulses[i], N, nm) for i in range(n_src)])
     per = 2 * nm
+    X0 = np.zeros((N_STATES, n_src * per))
+    for i, x0 in enumerate(initial or ()):
+        if x0 is not None:
+            x0 = np.asarray(x0, dtype=float)
+            if x0.shape != (N_STATES, per):
+                raise LinerrError(
+                    f"quantization_covariances: initial[{i}] has shape {x0.shape}; need "
+                    f"({N_STATES}, {per})"
+                )
+            X0[:, i * per : (i + 1) * per] = x0
     X, Y = _responses(
-        model, [x for x in sensors for _ in range(per)], np.repeat(np.asarray(axes), per), rows
+        model,
+        [x for x in sensors for _ in range(per)],
+        np.repeat(np.asarray(axes), per),
+        rows,
+        X0,
     )
     n = np.arange(1, nm + 1, dtype=float)
     # the modes above n_modes: the spectrum continued (each mode's share is its 1/n^2 weight in

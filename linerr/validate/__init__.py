@@ -12,7 +12,8 @@ Public API
     build_cases(sensor_set) -> list[Case]; run_case(...)
     nrms, peak_diff, final_diff, compare, noise_floors
     chi2_sigma_band(n_runs, confidence=0.99) -> (lo, hi)
-    compare_monte_carlo(mc, covariance, floors)
+    compare_monte_carlo(mc, covariance, floors); variance_statistic(...),
+    simultaneous_critical(columns, confidence)   (the simultaneous Monte Carlo test)
     run_analytic_cases(...), stationary_trajectory(...); thesis_claims(...)
 """
 
@@ -31,19 +32,20 @@ from linerr.validate.metrics import (
     nrms,
     peak_diff,
 )
-from linerr.validate.montecarlo import McOutput, chi2_sigma_band, compare_monte_carlo
-from linerr.validate.report import write_validation_report
-from linerr.validate.runner import (
-    MC_BAR_FRACTION,
+from linerr.validate.montecarlo import (
     MC_BAR_OUTPUTS,
-    ValidationResult,
-    run_validation,
+    McOutput,
+    chi2_sigma_band,
+    compare_monte_carlo,
+    simultaneous_critical,
+    variance_statistic,
 )
+from linerr.validate.report import write_validation_report
+from linerr.validate.runner import ValidationResult, run_validation
 from linerr.validate.thesis import ThesisClaim, thesis_claims
 
 __all__ = [
     "CASE_KINDS",
-    "MC_BAR_FRACTION",
     "MC_BAR_OUTPUTS",
     "NRMS_BAR",
     "OUTPUT_CLASS",
@@ -66,7 +68,9 @@ __all__ = [
     "run_analytic_cases",
     "run_case",
     "run_validation",
+    "simultaneous_critical",
     "stationary_trajectory",
     "thesis_claims",
+    "variance_statistic",
     "write_validation_report",
 ]

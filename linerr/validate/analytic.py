@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from linerr.validate.montecarlo import chi2_sigma_band
+from linerr.validate.montecarlo import simultaneous_critical, variance_statistic
 
 __all__ = [
     "AnalyticResult",
@@ -42,7 +42,7 @@ FloatArray = NDArray[np.float64]
 
 LINEAR_TOL = 1e-6  # relative to the peak of the formula (1)
 NONLINEAR_TOL = 1e-3  # relative to the peak of the formula (1)
-MC_FRACTION = 0.95  # fraction of tested times inside the 99 % band (1)
+MC_SIMULTANEOUS = 1.0  # max |z| over the 99 % simultaneous critical value (1)
 DEG_HR = np.pi / 180.0 / 3600.0  # rad/s per deg/hr
 
 
@@ -128,10 +128,10 @@ class AnalyticResult:
         The compared output (lat / lon as ground distance, m).
     linear_error, nonlinear_error : float
         Relative error against the formula (for ``random_walk`` the nonlinear figure is the
-        fraction of times inside the chi-square band, for ``schuler_period`` the relative
-        period errors).
+        Monte Carlo's ``max |z|`` over its 99 % simultaneous critical value,
+        :mod:`linerr.validate.montecarlo`; for ``schuler_period`` the relative period errors).
     linear_tol, nonlinear_tol : float
-        Their tolerances (for ``random_walk`` the nonlinear one is the required fraction).
+        Their tolerances (for ``random_walk`` the nonlinear one is 1).
     expected : float
         A headline number of the formula (peak, period in s, sigma at the end).
     passed : bool
@@ -318,23 +318,23 @@ def run_analytic_cases(
     s = mc.std["yaw"]
     m = t >= 10.0
     el = float(np.max(np.abs(sl[m] / pred[m] - 1.0)))
-    lo, hi = chi2_sigma_band(int(n_runs), 0.99)
-    ratio = pred[m] / s[m]
-    frac = float(np.mean((ratio >= lo) & (ratio <= hi)))
+    z, _, cols = variance_statistic(np.asarray(mc.histories["yaw"], dtype=float), pred, m)
+    frac = float(np.nanmax(np.abs(z[m]))) / simultaneous_critical([cols], 0.99)
     out.append(
         AnalyticResult(
             "random_walk",
             f"vertical gyro random walk 0.005 deg/sqrt(hr), at rest: yaw one-sigma; linear "
-            f"covariance and a {n_runs}-run simulator Monte Carlo (fraction of times t >= 10 s "
-            "inside the 99 % chi-square band)",
+            f"covariance and a {n_runs}-run simulator Monte Carlo (max |z| of the sample "
+            "variance over the formula's, t >= 10 s, over the 99 % simultaneous critical value: "
+            "linerr.validate.montecarlo)",
             "N sqrt(t)",
             "yaw",
             el,
             frac,
             LINEAR_TOL,
-            MC_FRACTION,
+            MC_SIMULTANEOUS,
             float(pred[-1]),
-            el <= LINEAR_TOL and frac >= MC_FRACTION,
+            el <= LINEAR_TOL and frac <= MC_SIMULTANEOUS,
             t,
             pred,
             sl,

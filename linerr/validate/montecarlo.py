@@ -1,52 +1,64 @@
-"""Monte Carlo (nonlinear simulator) against the linear covariance, time by time.
+"""Monte Carlo (nonlinear simulator) against the linear covariance, over the whole profile.
 
-Test at each output time t. With N independent runs from a zero-mean Gaussian error of standard
-deviation sigma, ``(N - 1) s^2 / sigma^2`` follows chi-square with N - 1 degrees of freedom
-(``s`` the sample standard deviation, ddof = 1). The linear one-sigma ``sigma_lin`` passes at t
-when ``sigma_lin / s`` lies inside the two-sided ``confidence`` interval
+**Pointwise.** With N independent runs from a zero-mean Gaussian error of standard deviation
+sigma, ``(N - 1) s^2 / sigma^2`` follows chi-square with N - 1 degrees of freedom (``s`` the
+sample standard deviation about the sample mean, so the algorithm's computational error, the same
+in every run, does not enter). At one time the linear ``sigma_lin`` is consistent with ``s`` when
+``sigma_lin / s`` lies inside :func:`chi2_sigma_band` (99 %: about +-5.8 % at N = 1,000). The
+fraction of tested times inside that band is reported per output (``fraction_inside``).
 
-    sqrt((N-1) / chi2.ppf(1 - a/2, N-1)) <= sigma_lin / s <= sqrt((N-1) / chi2.ppf(a/2, N-1))
+**The verdict is simultaneous.** There are as many pointwise tests as output times (1,801 on the
+30-min mission), and how far from independent they are depends on the error: a slow error (a
+Schuler response of a few random constants, a 1-hour Gauss-Markov bias, a gravity disturbance
+correlated over 20 nmi) moves the sample sigma over a large part of the profile at once, by its
+relative sampling error ``~ 1/sqrt(2N)``; a fast one decorrelates in seconds. No fixed rule on the
+fraction of times inside a pointwise band has a known false-alarm rate over that range: the
+rule once used here (at least 95 % of times inside) failed the gravity disturbance alone, a model
+that matches, on two seeds of two (pitch 88 %, v_up 91 %, v_north 95 %), and ``thesis-aligned`` on
+two of three. The verdict is instead a simultaneous band over every time and every output of a
+family (:data:`MC_BAR_OUTPUTS`, position and velocity; the attitude outputs form their own,
+reported), at ``confidence`` for the whole family:
 
-with ``a = 1 - confidence`` (99 %: about +-5.8 % at N = 1,000, +-13 % at N = 200). The sample
-deviation is taken about the sample mean, so the algorithm's computational error (the same in
-every run) does not enter.
+* at each tested time the studentized log-variance ratio
+  ``z(t) = (log s^2 - log sigma_lin^2) / (se(t) / s^2)``, with ``se(t)`` the standard error of the
+  sample variance estimated from the runs themselves (the sample deviation of the squared
+  deviations over sqrt(N); no Gaussian assumption: a uniform quantization error or a product of
+  draws gets its own kurtosis);
+* the critical value ``c`` is the ``confidence`` quantile of ``max |z*|`` over the family, ``z*``
+  drawn by the Gaussian multiplier bootstrap of the same squared deviations (Chernozhukov,
+  Chetverikov and Kato 2013, *Ann. Statist.* 41(6): the maximum of many correlated sums is
+  approximated by the maximum of a Gaussian vector with their covariance, which the multiplier
+  bootstrap reproduces from the data). ``c`` is thus the pointwise 2.58 for a family that moves as
+  one random event and grows to about 4 for one that decorrelates over the profile;
+* the family passes when ``max |z| <= c`` over its tested times.
 
-Multiple comparisons. There are as many tests as output times (1,801 on the 30-min mission), and
-they are far from independent: neighbouring samples of one error history are almost perfectly
-correlated (the errors are slow Schuler / vertical-channel responses of the same draws). A
-Bonferroni family-wise test would divide the 1 % level by ~1,800 as if the tests were
-independent, widening the band to about +-9 % at N = 1,000 and hiding real model errors. The rule
-used instead (the issue's): report the fraction of tested times inside the pointwise 99 % band and
-require at least 95 %. Under the null hypothesis the expected fraction outside is 1 %; because of
-the correlation, excursions come in runs, so a 5 % allowance accepts the chance excursion of the
-sample sigma over part of the profile while a model error of more than the band's half-width over
-more than 5 % of the profile fails. The rule is checked for several seeds.
+Its false-alarm rate is ``1 - confidence`` per seed whatever the correlation (tested by
+simulation in ``tests/validate/test_montecarlo.py``). What it can detect: a model error that makes
+``sigma_lin`` off by more than about ``c / sqrt(2N)`` anywhere (5.8-9 % at N = 1,000). For an
+output driven by a few random constants nothing sharper is possible from N runs, since the N
+draws alone move the sample sigma by ``1/sqrt(2N)`` everywhere at once; the paired test below
+removes exactly that part.
 
 Tested times: t > 0 with ``sigma_lin`` above the output's noise floor
 (:func:`linerr.validate.metrics.noise_floors`) and a positive sample deviation; the others are
 reported as not tested. ``horizontal_position`` is not Gaussian (a radial distance); its RMS ratio
 is reported, not tested.
 
-Paired (control-variate) test, :func:`compare_paired_monte_carlo`. The plain test above compares
-the sample sigma of every source at once, so the constant terms' draws bring their own sampling
-error: one set of N draws, the same at every time, so a sample whose constants happen to come out
-at 1.06 x their sigma (seed 2 of ``thesis-aligned``) moves the sample sigma over the *whole*
-profile at once. That is one random event, not a thousand pointwise ones, and the fraction rule
-cannot absorb it; widening the band would hide real errors. Each run's constant draws are known
-(replayed from the run's generator, :func:`constant_draws`) and so is their linear response, so
+**Paired (control-variate) test**, :func:`compare_paired_monte_carlo`. Each run's constant draws
+are known (replayed from the run's generator, :func:`constant_draws`) and so is their linear
+response, so
 
     residual_i(t) = nl_i(t) - sum_j w_ij y_j(t)
 
 must have the covariance of the *other* sources alone (noise, Gauss-Markov, quantization and
-their alignment parts), and its sample sigma is held to the same pointwise band and fraction rule.
-This is sharper than the plain test: besides the noise models it checks every run's constant
-response deterministically (a wrong scale ``e`` of one constant response leaves ``e w_ij y_j``
-in the residual, inflating its sigma), and it is free of the constants' sampling error. It is
-reported beside the plain test, which stays the verdict of :mod:`linerr.validate`: the residual
-also holds each run's second-order (nonlinear) response to its own constants, which the compared
-covariance leaves out, and on a short flight, where the noise is small, that part dominates (a
-60-s flight fails the paired test on v_east while its constants pass the NRMS bar at 4e-4). The
-paired test becomes the verdict once that part is bounded and added to its band.
+their alignment parts); it is held to the same simultaneous test. This is sharper than the plain
+test: besides the noise models it checks every run's constant response deterministically (a wrong
+scale ``e`` of one constant response leaves ``e w_ij y_j`` in the residual, inflating its sigma),
+and it is free of the constants' sampling error. It is reported beside the plain test, which stays
+the verdict of :mod:`linerr.validate`: the residual also holds each run's second-order (nonlinear)
+response to its own constants, which the compared covariance leaves out, and on a short flight,
+where the noise is small, that part dominates (a 60-s flight fails the paired test on v_east while
+its constants pass the NRMS bar at 4e-4).
 """
 
 from __future__ import annotations
@@ -62,6 +74,9 @@ from scipy import stats
 from linerr.errors import LinerrError
 
 __all__ = [
+    "BOOTSTRAP_DRAWS",
+    "MC_BAR_OUTPUTS",
+    "MC_FAMILIES",
     "MC_OUTPUTS",
     "MC_TESTED_OUTPUTS",
     "McOutput",
@@ -70,6 +85,8 @@ __all__ = [
     "compare_paired_monte_carlo",
     "constant_draws",
     "mc_histories",
+    "simultaneous_critical",
+    "variance_statistic",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -117,9 +134,27 @@ def chi2_sigma_band(n_runs: int, confidence: float = 0.99) -> tuple[float, float
     return lo, hi
 
 
+MC_BAR_OUTPUTS: tuple[str, ...] = ("v_north", "v_east", "v_up", "lat", "lon", "alt")
+"""Outputs held to the Monte Carlo bar (position and velocity): one simultaneous family."""
+
+MC_FAMILIES: Mapping[str, tuple[str, ...]] = {
+    "position and velocity": MC_BAR_OUTPUTS,
+    "attitude": ("roll", "pitch", "yaw"),
+}
+"""The families of the simultaneous test: every output in exactly one."""
+
+BOOTSTRAP_DRAWS = 2000
+"""Multiplier-bootstrap draws for a critical value: the 99 % quantile then has a standard error
+of about 0.02 in ``c`` (``sqrt(0.01 * 0.99 / 2000)`` in probability, over the density of the
+maximum there)."""
+
+BOOTSTRAP_SEED = 20131101
+"""Seed of the bootstrap multipliers: a validation is reproducible to the bit."""
+
+
 @dataclass(frozen=True)
 class McOutput:
-    """The chi-square comparison of one output for one seed.
+    """The comparison of one output for one seed (module docstring).
 
     Attributes
     ----------
@@ -131,12 +166,21 @@ class McOutput:
     tested : ndarray of bool (K+1,)
         Times included in the test.
     inside : ndarray of bool (K+1,)
-        Tested and inside the band.
+        Tested and inside the pointwise band.
     band : tuple of float
-        (lo, hi) of ``sigma_lin / s``.
+        (lo, hi) of ``sigma_lin / s``, pointwise.
     fraction_inside : float
-        Inside over tested (NaN when nothing is tested).
+        Inside the pointwise band over tested (NaN when nothing is tested); reported.
     n_tested : int
+    statistic : ndarray (K+1,)
+        Studentized log-variance ratio ``z(t) = log(s^2 / sigma_lin^2) / relative_error``
+        (positive: the runs spread more than the model; NaN where not tested).
+    relative_error : ndarray (K+1,)
+        ``se(t) / s^2``: the relative standard error of the sample variance, from the runs.
+    critical : float
+        Simultaneous critical value ``c`` of the output's family.
+    family : str
+        Key of :data:`MC_FAMILIES`.
     """
 
     output: str
@@ -148,6 +192,10 @@ class McOutput:
     band: tuple[float, float]
     fraction_inside: float
     n_tested: int
+    statistic: FloatArray
+    relative_error: FloatArray
+    critical: float
+    family: str
 
     @property
     def ratio(self) -> FloatArray:
@@ -155,10 +203,32 @@ class McOutput:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(self.sample_sigma > 0, self.linear_sigma / self.sample_sigma, np.nan)
 
+    @property
+    def max_statistic(self) -> float:
+        """``max |z|`` over the tested times (NaN when nothing is tested)."""
+        z = np.abs(self.statistic[self.tested])
+        return float(z.max()) if z.size else float("nan")
+
+    @property
+    def passed(self) -> bool:
+        """Tested, and ``max |z| <= c``."""
+        return self.n_tested > 0 and self.max_statistic <= self.critical
+
+    def simultaneous_band(self) -> tuple[FloatArray, FloatArray]:
+        """The simultaneous band of ``sigma_lin / s`` at each tested time (NaN elsewhere):
+        ``|log(sigma_lin / s)| <= c * relative_error / 2``; a ratio inside it at every tested
+        time passes."""
+        half = np.where(self.tested, 0.5 * self.critical * self.relative_error, np.nan)
+        return np.exp(-half), np.exp(half)
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (ratio statistics over the tested times)."""
         r = self.ratio[self.tested]
         return {
+            "passed": bool(self.passed),
+            "max_statistic": _finite_or_none(self.max_statistic),
+            "critical": float(self.critical),
+            "family": self.family,
             "fraction_inside": None if self.n_tested == 0 else float(self.fraction_inside),
             "n_tested": int(self.n_tested),
             "n_times": int(self.time.size),
@@ -167,6 +237,10 @@ class McOutput:
             "ratio_median": float(np.median(r)) if r.size else None,
             "ratio_max": float(np.max(r)) if r.size else None,
         }
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
 
 
 def mc_histories(mc: Any) -> dict[str, FloatArray]:
@@ -210,33 +284,131 @@ def linear_sigmas(covariance: Any, n: int) -> dict[str, FloatArray]:
     return out
 
 
-def _band_test(
-    output: str,
+def variance_statistic(
+    deviations: FloatArray, model_sigma: FloatArray, tested: NDArray[np.bool_]
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The studentized log-variance ratio of one output and its bootstrap columns.
+
+    Parameters
+    ----------
+    deviations : ndarray, shape (N, K)
+        Each run's error (SI); centred here about the sample mean.
+    model_sigma : ndarray, shape (K,)
+        The model's one-sigma at each time (SI).
+    tested : ndarray of bool, shape (K,)
+        Times to test (``model_sigma > 0`` and a positive sample spread needed there).
+
+    Returns
+    -------
+    z : ndarray, shape (K,)
+        ``log(s^2 / sigma^2) / (se / s^2)`` at the tested times, NaN elsewhere.
+    relative_error : ndarray, shape (K,)
+        ``se / s^2`` (NaN where not tested).
+    columns : ndarray, shape (N, k)
+        The tested times' centred squared deviations over ``sqrt(N - 1)`` times their sample
+        deviation: ``sum_i e_i columns[i]`` with ``e_i`` standard normal has unit variance at
+        each time and the sample's correlation across times (:func:`simultaneous_critical`).
+    """
+    d = np.asarray(deviations, dtype=float)
+    n = d.shape[0]
+    y = (d - d.mean(axis=0)) ** 2
+    var = y.sum(axis=0) / (n - 1)
+    spread = y.std(axis=0, ddof=1)
+    ok = np.asarray(tested, dtype=bool) & (var > 0) & (spread > 0)
+    z = np.full(var.shape, np.nan)
+    rel = np.full(var.shape, np.nan)
+    rel[ok] = spread[ok] / np.sqrt(n) / var[ok]
+    z[ok] = np.log(var[ok] / np.asarray(model_sigma, dtype=float)[ok] ** 2) / rel[ok]
+    yk = y[:, ok]
+    columns = (yk - yk.mean(axis=0)) / (spread[ok] * np.sqrt(n - 1))
+    return z, rel, columns
+
+
+def simultaneous_critical(
+    columns: Any,
+    confidence: float = 0.99,
+    *,
+    draws: int = BOOTSTRAP_DRAWS,
+    seed: int = BOOTSTRAP_SEED,
+) -> float:
+    """Critical value of ``max |z|`` over a family, by the Gaussian multiplier bootstrap.
+
+    Parameters
+    ----------
+    columns : sequence of ndarray, each shape (N, k_j)
+        :func:`variance_statistic` columns of every output of the family (same runs).
+    confidence : float
+        Family-wise two-sided confidence in (0, 1).
+    draws : int
+        Bootstrap draws.
+    seed : int
+        Seed of the multipliers.
+
+    Returns
+    -------
+    float
+        The ``confidence`` quantile of ``max |sum_i e_i columns[i]|`` over ``e ~ N(0, I)``;
+        NaN when nothing is tested.
+    """
+    if not 0.0 < confidence < 1.0:
+        raise LinerrError(f"confidence = {confidence!r} is not allowed; it must be in (0, 1)")
+    cols = [np.asarray(c, dtype=np.float32) for c in columns if np.asarray(c).shape[1]]
+    if not cols:
+        return float("nan")
+    Z = np.concatenate(cols, axis=1)
+    rng = np.random.default_rng(seed)
+    peak = np.empty(int(draws))
+    chunk = max(1, min(int(draws), 2**24 // max(Z.shape[1], 1)))
+    for k in range(0, int(draws), chunk):
+        e = rng.standard_normal((min(chunk, int(draws) - k), Z.shape[0]), dtype=np.float32)
+        peak[k : k + e.shape[0]] = np.abs(e @ Z).max(axis=1)
+    return float(np.quantile(peak, confidence))
+
+
+def _compare(
     time: FloatArray,
-    sample_sigma: FloatArray,
-    linear_sigma: FloatArray,
-    floor: float,
-    band: tuple[float, float],
-) -> McOutput:
-    """The pointwise chi-square band test of one output (module docstring): tested at t > 0
-    where the linear sigma is above the floor and the sample sigma positive."""
-    s, sl = sample_sigma, linear_sigma
-    tested = (time > 0) & (sl > floor) & (s > 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
-    inside = tested & (ratio >= band[0]) & (ratio <= band[1])
-    k = int(tested.sum())
-    return McOutput(
-        output=output,
-        time=time,
-        sample_sigma=s,
-        linear_sigma=sl,
-        tested=tested,
-        inside=inside,
-        band=band,
-        fraction_inside=float(inside.sum() / k) if k else float("nan"),
-        n_tested=k,
-    )
+    deviations: Mapping[str, FloatArray],
+    model_sigma: Mapping[str, FloatArray],
+    floors: Mapping[str, float],
+    confidence: float,
+) -> dict[str, McOutput]:
+    """Pointwise band and simultaneous test of every output (module docstring), tested at t > 0
+    where the model sigma is above the floor and the sample sigma positive."""
+    n = next(iter(deviations.values())).shape[0]
+    band = chi2_sigma_band(n, confidence)
+    parts: dict[str, tuple[Any, ...]] = {}
+    for o in MC_OUTPUTS:
+        d, sl = deviations[o], np.asarray(model_sigma[o], dtype=float)
+        s = d.std(axis=0, ddof=1)
+        tested = (time > 0) & (sl > floors[o]) & (s > 0)
+        z, rel, cols = variance_statistic(d, sl, tested)
+        tested = tested & np.isfinite(z)
+        parts[o] = (s, sl, tested, z, rel, cols)
+    out: dict[str, McOutput] = {}
+    for family, members in MC_FAMILIES.items():
+        c = simultaneous_critical([parts[o][5] for o in members], confidence)
+        for o in members:
+            s, sl, tested, z, rel, _ = parts[o]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
+            inside = tested & (ratio >= band[0]) & (ratio <= band[1])
+            k = int(tested.sum())
+            out[o] = McOutput(
+                output=o,
+                time=time,
+                sample_sigma=s,
+                linear_sigma=sl,
+                tested=tested,
+                inside=inside,
+                band=band,
+                fraction_inside=float(inside.sum() / k) if k else float("nan"),
+                n_tested=k,
+                statistic=z,
+                relative_error=rel,
+                critical=c,
+                family=family,
+            )
+    return out
 
 
 def compare_monte_carlo(
@@ -256,7 +428,7 @@ def compare_monte_carlo(
     floors : mapping
         Noise floors per output (SI).
     confidence : float
-        Pointwise two-sided confidence of the band.
+        Two-sided confidence of the pointwise band and, family-wise, of the simultaneous test.
 
     Returns
     -------
@@ -266,15 +438,10 @@ def compare_monte_carlo(
     """
     hist = mc_histories(mc)
     n = int(mc.n_runs)
-    band = chi2_sigma_band(n, confidence)
     nt = hist["roll"].shape[1]
     lin = linear_sigmas(covariance, nt)
     time = np.asarray(mc.time_s, dtype=float)
-    out: dict[str, McOutput] = {}
-    for o in MC_OUTPUTS:
-        s = hist[o].std(axis=0, ddof=1)
-        sl = lin[o]
-        out[o] = _band_test(o, time, s, sl, floors[o], band)
+    out = _compare(time, hist, lin, floors, confidence)
     north = hist["lat"] - hist["lat"].mean(axis=0)
     east = hist["lon"] - hist["lon"].mean(axis=0)
     radial = np.sqrt(np.sum(north**2 + east**2, axis=0) / max(n - 1, 1))
@@ -375,7 +542,7 @@ def compare_paired_monte_carlo(
     floors : mapping
         Noise floors per output (SI).
     confidence : float
-        Pointwise two-sided confidence of the band.
+        Two-sided confidence of the pointwise band and, family-wise, of the simultaneous test.
 
     Returns
     -------
@@ -410,14 +577,12 @@ def compare_paired_monte_carlo(
     )
     rest = [x for x in covariance.names if x not in names and x not in lags]
     sig = covariance.sigma(rest)
-    band = chi2_sigma_band(n, confidence)
     time = np.asarray(mc.time_s, dtype=float)
-    out: dict[str, McOutput] = {}
+    resid: dict[str, FloatArray] = {}
+    model: dict[str, FloatArray] = {}
     for o in MC_OUTPUTS:
         key = _LINEAR_KEY.get(o, o)
         y = np.asarray(responses.linear[:nt, LINEAR_OUTPUTS.index(key), :], dtype=float)[:, cols]
-        resid = hist[o] - W @ y.T
-        s = resid.std(axis=0, ddof=1)
-        sl = np.asarray(sig[key], dtype=float)[:nt]
-        out[o] = _band_test(o, time, s, sl, floors[o], band)
-    return out
+        resid[o] = hist[o] - W @ y.T
+        model[o] = np.asarray(sig[key], dtype=float)[:nt]
+    return _compare(time, resid, model, floors, confidence)

@@ -86,19 +86,31 @@ def _fig_mc(result: Any, out: Path) -> list[Path]:
         for s in result.monte_carlo:
             m = s.outputs[o]
             r = np.where(m.tested, m.ratio, np.nan)
-            ax.plot(m.time / 60, r, lw=0.8, label=f"seed {s.seed}")
+            (line,) = ax.plot(m.time / 60, r, lw=0.8, label=f"seed {s.seed}")
+            lo_t, hi_t = m.simultaneous_band()
+            ax.plot(m.time / 60, lo_t, color=line.get_color(), lw=0.6, ls="--")
+            ax.plot(m.time / 60, hi_t, color=line.get_color(), lw=0.6, ls="--")
         lo, hi = result.monte_carlo[0].outputs[o].band
         ax.axhline(lo, color="k", ls=":", lw=1)
         ax.axhline(hi, color="k", ls=":", lw=1)
         ax.axhline(1.0, color="0.6", lw=0.6)
-        ax.set_title(f"{o}: inside {100 * result.mc_fraction(o):.1f} % (worst seed)", fontsize=9)
-        ax.set_ylim(min(0.85, lo - 0.03), max(1.15, hi + 0.03))
+        worst = max(
+            (s.outputs[o].max_statistic / s.outputs[o].critical for s in result.monte_carlo),
+            default=float("nan"),
+        )
+        ax.set_title(
+            f"{o}: max |z| / c = {worst:.2f} (worst seed), "
+            f"{100 * result.mc_fraction(o):.1f} % inside",
+            fontsize=9,
+        )
+        ax.set_ylim(min(0.8, lo - 0.03), max(1.2, hi + 0.03))
     axes[0, 0].legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("time, min")
     fig.suptitle(
-        f"Linear sigma / Monte Carlo sample sigma, N = {result.mc_n_runs}; dotted: "
-        f"{100 * result.mc_confidence:g} % chi-square band"
+        f"Linear sigma / Monte Carlo sample sigma, N = {result.mc_n_runs}; dashed: each seed's "
+        f"{100 * result.mc_confidence:g} % simultaneous band (the verdict), dotted: the "
+        "pointwise chi-square band"
     )
     p = out / "figures" / "monte_carlo.png"
     _save(fig, p)
@@ -228,9 +240,15 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
         L.append(
             f"N = {mc['n_runs']} nonlinear runs per seed (every term drawn, random walk and "
             f"quantization on), {mc['duration_s'] / 60:g} min, against the linear one-sigma of "
-            f"every source. Band of linear sigma / sample sigma at {100 * mc['confidence']:g} %: "
-            f"[{mc['band'][0]:.4f}, {mc['band'][1]:.4f}]. Rule: {mc['multiple_comparison_rule']}. "
+            f"every source. Pointwise band of linear sigma / sample sigma at "
+            f"{100 * mc['confidence']:g} %: [{mc['band'][0]:.4f}, {mc['band'][1]:.4f}]. "
+            f"Rule: {mc['multiple_comparison_rule']}. "
             f"Result: **{'PASS' if mc['passed'] else 'FAIL'}**.\n"
+        )
+        L.append(
+            "Each cell: max |z| over the tested times / the family's simultaneous critical value "
+            "c (pass: max |z| <= c), then the fraction of tested times inside the pointwise "
+            "band.\n"
         )
         L.append(
             "| output | "
@@ -241,9 +259,7 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
         for o in MC_OUTPUTS:
             L.append(
                 f"| {o} | "
-                + " | ".join(
-                    f"{100 * (p['fraction_inside'][o] or 0):.1f} %" for p in mc["per_seed"]
-                )
+                + " | ".join(_mc_cell(p, o) for p in mc["per_seed"])
                 + f" | {'yes' if o in mc['bar_outputs'] else 'reported'} |"
             )
         for p in figs["mc"]:
@@ -262,7 +278,8 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
             )
         L.append(
             "\nErrors are relative to the formula's peak (Schuler period: relative period error; "
-            "random walk, nonlinear column: fraction of times inside the 99 % band).\n"
+            "random walk, nonlinear column: Monte Carlo max |z| over its 99 % simultaneous "
+            "critical value).\n"
         )
         for p in figs["analytic"]:
             L.append(f"![analytic]({p.relative_to(out).as_posix()})\n")
@@ -344,3 +361,14 @@ def write_validation_report(
         write_json(out / "validation.json", d)
         write_text(out / "validation.md", _markdown(result, d, figs, out))
     return Path(out_dir) / "validation.md"
+
+
+def _mc_cell(seed: dict[str, Any], output: str) -> str:
+    """``max|z| / c (fraction inside)`` of one output of one seed, for the Monte Carlo table."""
+    z = seed["max_statistic"][output]
+    c = seed["critical"][output]
+    frac = seed["fraction_inside"][output]
+    if z is None:
+        return "not tested"
+    verdict = "" if z <= c else " **over**"
+    return f"{z:.2f} / {c:.2f}{verdict} ({100 * (frac or 0):.1f} %)"

@@ -22,6 +22,7 @@ from linerr.validate.cases import (
 )
 from linerr.validate.metrics import NRMS_BAR, OUTPUT_CLASS, VALIDATION_OUTPUTS, noise_floors
 from linerr.validate.montecarlo import (
+    MC_BAR_OUTPUTS,
     McOutput,
     compare_monte_carlo,
     compare_paired_monte_carlo,
@@ -30,16 +31,10 @@ from linerr.validate.montecarlo import (
 from linerr.validate.structural import StructuralCase, run_structural_cases
 from linerr.validate.thesis import ThesisClaim, thesis_claims
 
-__all__ = ["MC_BAR_FRACTION", "MC_BAR_OUTPUTS", "ValidationResult", "run_validation"]
+__all__ = ["MC_BAR_OUTPUTS", "ValidationResult", "run_validation"]
 
 FloatArray = NDArray[np.float64]
 Progress = Callable[[int, int, str], None]
-
-MC_BAR_FRACTION = 0.95
-"""Required fraction of tested times inside the pointwise 99 % chi-square band (1)."""
-
-MC_BAR_OUTPUTS = ("v_north", "v_east", "v_up", "lat", "lon", "alt")
-"""Outputs held to the Monte Carlo bar (position and velocity)."""
 
 GROUP_OVERLAY = ("gyro", "accel", "all")
 
@@ -174,8 +169,7 @@ class ValidationResult:
         # paired: an output whose residual sigma stays below its noise floor (e.g. altitude once
         # the constants are removed, without baro terms) has nothing to test and passes
         return all(
-            (t[o].n_tested > 0 and t[o].fraction_inside >= MC_BAR_FRACTION)
-            or (paired and t[o].n_tested == 0)
+            t[o].passed or (paired and t[o].n_tested == 0)
             for t in tests
             if t is not None
             for o in MC_BAR_OUTPUTS
@@ -183,8 +177,9 @@ class ValidationResult:
 
     @property
     def mc_plain_passed(self) -> bool | None:
-        """The plain test (the verdict): every seed has >= 95 % of tested times inside on every
-        position / velocity output."""
+        """The plain test (the verdict): on every seed every position / velocity output is
+        inside the family's simultaneous band at every tested time
+        (:mod:`linerr.validate.montecarlo`)."""
         return self._mc_rule(False)
 
     @property
@@ -273,7 +268,6 @@ class ValidationResult:
                     "fraction_inside": {
                         o: _finite(self.mc_fraction(o)) for o in self.monte_carlo[0].outputs
                     },
-                    "bar_fraction": MC_BAR_FRACTION,
                     "bar_outputs": list(MC_BAR_OUTPUTS),
                     "passed": self.mc_passed,
                     "plain_passed": self.mc_plain_passed,
@@ -284,10 +278,12 @@ class ValidationResult:
                     },
                     "verdict_of": "plain test; the paired test (each run minus its constant "
                     "draws' linear response against the other sources' covariance) is reported",
-                    "multiple_comparison_rule": "fraction of tested output times inside the "
-                    "pointwise 99 % chi-square band >= 95 % for every position and velocity "
-                    "output and every seed (times are strongly correlated; see "
-                    "linerr.validate.montecarlo)",
+                    "multiple_comparison_rule": "simultaneous band: on every seed, max |z| over "
+                    "every tested time of the position and velocity outputs <= the family's "
+                    f"{100 * self.mc_confidence:g} % multiplier-bootstrap critical value (z the "
+                    "studentized log ratio of sample to linear variance; see "
+                    "linerr.validate.montecarlo); the fraction inside the pointwise band is "
+                    "reported",
                     "per_seed": [
                         {
                             "seed": s.seed,
@@ -295,6 +291,10 @@ class ValidationResult:
                             "fraction_inside": {
                                 o: _finite(v.fraction_inside) for o, v in s.outputs.items()
                             },
+                            "max_statistic": {
+                                o: _finite(v.max_statistic) for o, v in s.outputs.items()
+                            },
+                            "critical": {o: v.critical for o, v in s.outputs.items()},
                             "outputs": {o: v.summary() for o, v in s.outputs.items()},
                             "paired": None
                             if s.paired is None

@@ -111,4 +111,72 @@ def test_monte_carlo_matches_the_covariance(thesis_scenario: Any, short: Any) ->
     out, _ = compare_monte_carlo(mc, _Only(), floors, confidence=0.99)
     for o in ("v_north", "v_east", "lat", "lon"):
         assert out[o].n_tested > 400, o
-        assert out[o].fraction_inside >= 0.95, (o, out[o].summary())
+        assert out[o].passed, (o, out[o].summary())
+
+
+# ---------------------------------------------- the quantizer running on from an alignment
+@pytest.mark.parametrize("pulses", [0.0, 3.0, 0.25, 7.6, 1234.9])
+def test_window_modes_give_the_sawtooth_variance(pulses: float) -> None:
+    """A window of known pulses ``S`` (no spread): the modes' variance summed over many modes is
+    the variance of the window's accumulated error, ``f (1 - f)`` pulses^2 with
+    ``f = frac(S)`` (zero for a whole number of pulses: a quantizer that moves a whole number of
+    pulses returns to its phase), and nothing is left independent."""
+    from linerr.propagate.alignment import quantization_window_modes
+
+    n_modes = 4000
+    modes, residual = quantization_window_modes(pulses, 0.0, 1.0, n_modes)
+    n = np.arange(1, n_modes + 1, dtype=float)
+    q = np.tile(1.0 / (2.0 * np.pi**2 * n**2), 2)
+    f = pulses % 1.0
+    assert float(np.sum(q * modes**2)) == pytest.approx(f * (1.0 - f), abs=2e-4)
+    assert residual == 0.0
+
+
+def test_window_modes_with_a_spread_phase() -> None:
+    """A window whose pulses are spread over many pulses by the other sources: only the end it
+    shares with the flight (``d(0)``, cosine coefficient ``1 / T``) stays correlated; the start is
+    an independent ``w^2 / 12``."""
+    from linerr.propagate.alignment import quantization_window_modes
+
+    modes, residual = quantization_window_modes(17.3, 5.0, 600.0)
+    k = modes.size // 2
+    np.testing.assert_allclose(modes[:k], 1.0 / 600.0, rtol=1e-12)
+    np.testing.assert_allclose(modes[k:], 0.0, atol=1e-15)
+    assert residual == pytest.approx(np.sqrt(1.0 / 12.0) / 600.0, rel=1e-5)
+    # a spread of a fraction of a pulse: partly each
+    modes, residual = quantization_window_modes(0.3, 0.1, 1.0)
+    assert 0.0 < residual < np.sqrt(1.0 / 12.0)
+
+
+def test_aligned_quantization_monte_carlo(thesis_scenario: Any) -> None:
+    """Gyro and accelerometer quantization alone through a 10-min alignment into the first 300 s
+    of the mission, one sensor stream (remainders carried): 400 runs against the covariance with
+    the alignment's share of each quantizer in the flight's modes, the simultaneous 99 % test.
+    The window pulses are known exactly here (no other source), the case where the shared phase
+    matters most: modelling the alignment's quantization as an independent w^2/12 put yaw 10 to
+    160 times too high."""
+    from linerr.alignment import Alignment
+    from linerr.nav import monte_carlo
+    from linerr.propagate import error_budget
+    from linerr.sensors import parse_sensor_set
+    from linerr.validate import compare_monte_carlo
+    from linerr.validate.metrics import noise_floors
+
+    sc = thesis_scenario
+    tr = sc.trajectory(duration=300.0)
+    ss = parse_sensor_set(
+        {
+            "set": "ideal",
+            "gyro": {"quantization": {"all": "1.57 arcsec"}},
+            "accel": {"quantization": {"all": "32000 pulses/s/g"}},
+        }
+    )
+    align = Alignment(mode="stationary", duration=600.0, levelling_time=600.0)
+    opts = {**sc.simulator_options(), "alignment": align}
+    mc = monte_carlo(tr, ss, 400, seed=23, workers=1, **opts)
+    bud = error_budget(tr, ss, vertical=opts["vertical"], alignment=align)
+    outs, _ = compare_monte_carlo(mc, bud.covariance, noise_floors(ss, tr.earth))
+    tested = [o for o, out in outs.items() if out.n_tested > 100]
+    assert {"v_north", "v_east", "lat", "lon"} <= set(tested)
+    for o in tested:
+        assert outs[o].passed, (o, outs[o].summary())

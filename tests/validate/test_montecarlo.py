@@ -1,4 +1,5 @@
-"""The chi-square band against scipy.stats, and the comparison on synthetic samples."""
+"""The chi-square band against scipy.stats, the simultaneous test's false-alarm rate and power by
+simulation, and the comparison on synthetic samples."""
 
 from __future__ import annotations
 
@@ -46,6 +47,76 @@ def test_bad_band_inputs():
         chi2_sigma_band(100, 1.0)
 
 
+def _experiments(regime: str, n_exp: int, n: int, k: int, rng: Any) -> Any:
+    """``n_exp`` Monte Carlos of ``n`` runs of a zero-mean Gaussian process on ``k`` times, with
+    its true sigma: ``"constant"`` (one random constant per run times a fixed shape: the sample
+    sigma moves as one event), ``"white"`` (independent at every time) or ``"mixed"``
+    (half the variance each)."""
+    t = np.arange(1, k + 1, dtype=float)
+    shape = 1.0 + np.sin(t / 7.0) ** 2
+    for _ in range(n_exp):
+        c = rng.standard_normal((n, 1)) * shape
+        w = rng.standard_normal((n, k)) * shape
+        x = {"constant": c, "white": w, "mixed": (c + w) / np.sqrt(2.0)}[regime]
+        yield np.broadcast_to(x, (n, k)), shape
+
+
+@pytest.mark.parametrize("regime", ["constant", "white", "mixed"])
+def test_simultaneous_test_false_alarm_rate(regime):
+    """At 90 % family-wise confidence a right model fails 10 % of Monte Carlos, whether the times
+    move together or not: 300 experiments give 30 +- 5.2 failures; the bounds are 3.5 binomial
+    sigma. (The fraction-of-times rule once used failed the ``constant`` regime at about its
+    pointwise rate and the ``white`` one almost never.)"""
+    from linerr.validate import simultaneous_critical, variance_statistic
+
+    rng = np.random.default_rng(7)
+    k = 40
+    fails = 0
+    for x, sigma in _experiments(regime, 300, 300, k, rng):
+        z, _, cols = variance_statistic(x, sigma, np.ones(k, dtype=bool))
+        fails += np.max(np.abs(z)) > simultaneous_critical([cols], 0.90, draws=600)
+    assert 12 <= fails <= 48, fails
+
+
+def test_simultaneous_critical_spans_one_event_to_independent_times():
+    """The critical value is the pointwise one (2.58 at 99 %) for times that move as one event,
+    and the Bonferroni-like one for independent times (Sidak 99 % over 40 times: 3.49)."""
+    from linerr.validate import simultaneous_critical, variance_statistic
+
+    rng = np.random.default_rng(8)
+    k = 40
+    crit = {}
+    for regime in ("constant", "white"):
+        x, sigma = next(_experiments(regime, 1, 2000, k, rng))
+        _, _, cols = variance_statistic(x, sigma, np.ones(k, dtype=bool))
+        crit[regime] = simultaneous_critical([cols], 0.99)
+    assert crit["constant"] == pytest.approx(stats.norm.ppf(0.995), abs=0.1)
+    sidak = stats.norm.ppf(1 - (1 - 0.99 ** (1 / k)) / 2)
+    assert crit["white"] == pytest.approx(sidak, abs=0.12)
+
+
+@pytest.mark.parametrize("regime", ["constant", "white"])
+def test_simultaneous_test_power(regime):
+    """A model sigma 12 % off (variance 25 %) fails at N = 1,000 in either regime: the detectable
+    error is about c / sqrt(2N) (5.8-8 % in sigma here)."""
+    from linerr.validate import simultaneous_critical, variance_statistic
+
+    rng = np.random.default_rng(9)
+    k = 40
+    for scale in (1.12, 1 / 1.12):
+        x, sigma = next(_experiments(regime, 1, 1000, k, rng))
+        z, _, cols = variance_statistic(x, scale * sigma, np.ones(k, dtype=bool))
+        assert np.max(np.abs(z)) > simultaneous_critical([cols], 0.99), (regime, scale)
+
+
+def test_simultaneous_critical_bad_inputs():
+    from linerr.validate import simultaneous_critical
+
+    with pytest.raises(LinerrError, match=r"in \(0, 1\)"):
+        simultaneous_critical([np.zeros((10, 3))], 1.5)
+    assert np.isnan(simultaneous_critical([np.zeros((10, 0))]))
+
+
 def test_compare_monte_carlo_synthetic():
     from linerr.earth import THESIS_EARTH
     from linerr.validate import compare_monte_carlo
@@ -75,7 +146,7 @@ def test_compare_monte_carlo_synthetic():
     out, hp = compare_monte_carlo(mc, Cov(), dict.fromkeys(MC_OUTPUTS, 0.0))
     for o in MC_OUTPUTS:
         assert out[o].n_tested == k - 1  # t = 0 excluded
-        assert out[o].fraction_inside >= 0.9
+        assert out[o].passed, out[o].summary()
     assert hp["median"] == pytest.approx(1.0, abs=0.1)
 
 
@@ -120,21 +191,20 @@ def _gm_sensors(tau_gyro: str = "100 s"):
 
 def test_monte_carlo_gauss_markov_bias_matches_covariance(short_thesis):
     """400 seeded nonlinear runs with random GM gyro and accelerometer biases against the
-    covariance's shaping states: the project's rule (at least 95 % of the tested times inside
-    the pointwise 99 % chi-square band, about +-9.5 % at N = 400) for every output."""
+    covariance's shaping states: every output inside its family's simultaneous 99 % band."""
     traj, opts = short_thesis
     outs = _mc_against_covariance(traj, opts, _gm_sensors(), None)
     for name, out in outs.items():
         assert out.n_tested > 200, name
-        assert out.fraction_inside >= 0.95, (name, out.summary())
+        assert out.passed, (name, out.summary())
 
 
 def test_monte_carlo_detects_a_wrong_correlation_time(short_thesis):
     """The same runs against a covariance whose gyro correlation time is 4x too long fail the
-    rule: the test has the power to see a model error of that size."""
+    test: it has the power to see a model error of that size."""
     traj, opts = short_thesis
     outs = _mc_against_covariance(traj, opts, _gm_sensors(), None, budget_sset=_gm_sensors("400 s"))
-    assert min(out.fraction_inside for out in outs.values()) < 0.95
+    assert not all(out.passed for out in outs.values())
 
 
 def test_monte_carlo_gravity_matches_covariance(short_thesis):
@@ -156,7 +226,7 @@ def test_monte_carlo_gravity_matches_covariance(short_thesis):
     outs = _mc_against_covariance(traj, opts, load_sensor_set("ideal"), gravity)
     for name, out in outs.items():
         assert out.n_tested > 200, name
-        assert out.fraction_inside >= 0.95, (name, out.summary())
+        assert out.passed, (name, out.summary())
 
 
 def test_linear_sigmas_leave_out_the_lags(thesis_trajectory: Any) -> None:
@@ -228,9 +298,15 @@ def _fractions(out):
     return min(v.fraction_inside for v in out.values())
 
 
-def test_paired_monte_carlo_passes_a_right_model_that_the_plain_test_fails():
-    """Constants whose sample happens to be 6 % wide (seed 2 of thesis-aligned): the plain test
-    fails over the whole profile at once, the paired test (constants removed run by run) passes."""
+def _passed(out):
+    return all(v.passed for v in out.values())
+
+
+def test_paired_test_is_free_of_the_constants_sampling_error():
+    """Constants whose sample happens to be 6 % wide (seed 2 of thesis-aligned; a 2.7-sigma event
+    of 1,000 draws): the sample sigma is off over the whole profile at once, and the plain test
+    sees it (here beyond its simultaneous band, with most times outside the pointwise one); the
+    paired test (constants removed run by run) does not."""
     from linerr.validate import compare_monte_carlo
     from linerr.validate.montecarlo import MC_OUTPUTS, compare_paired_monte_carlo
 
@@ -238,8 +314,10 @@ def test_paired_monte_carlo_passes_a_right_model_that_the_plain_test_fails():
     floors = dict.fromkeys(MC_OUTPUTS, 0.0)
     plain, _ = compare_monte_carlo(mc, cov, floors)
     assert _fractions(plain) < 0.95
+    assert not _passed(plain)
     paired = compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.b"], floors)
     assert _fractions(paired) >= 0.95
+    assert _passed(paired)
 
 
 @pytest.mark.parametrize(
@@ -252,11 +330,11 @@ def test_paired_monte_carlo_catches_model_errors(response_scale, noise_scale):
     mc, resp, cov, W = _paired_case(response_scale=response_scale, noise_scale=noise_scale)
     floors = dict.fromkeys(MC_OUTPUTS, 0.0)
     paired = compare_paired_monte_carlo(mc, resp, cov, W, ["c.a", "c.b"], floors)
-    assert _fractions(paired) < 0.5
+    assert not any(v.passed for v in paired.values())
     good = compare_paired_monte_carlo(
         *_paired_case()[:3], _paired_case()[3], ["c.a", "c.b"], floors
     )
-    assert _fractions(good) >= 0.95
+    assert _passed(good)
 
 
 def test_paired_monte_carlo_bad_inputs():

@@ -10,7 +10,6 @@ from linerr.scenario import load_scenario
 from linerr.validate import MC_BAR_OUTPUTS, NRMS_BAR, OUTPUT_CLASS, build_cases
 from linerr.validate.runner import run_validation
 
-MC_FRACTION = 0.95  # required fraction of times inside the 99 % band (1)
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +45,7 @@ def test_reduced_validation_meets_the_bar(reduced):
     for o in MC_BAR_OUTPUTS:
         m = r.monte_carlo[0].outputs[o]
         assert m.n_tested > 1000
-        assert m.fraction_inside >= MC_FRACTION, (o, m.fraction_inside)
+        assert m.passed, (o, m.summary())
     assert all(a.passed for a in r.analytic)
     assert r.passed
 
@@ -63,6 +62,8 @@ def test_json_schema(reduced, tmp_path):
         assert key in case
     assert d["monte_carlo"]["n_runs"] == 200
     assert set(MC_BAR_OUTPUTS) <= set(d["monte_carlo"]["fraction_inside"])
+    seed = d["monte_carlo"]["per_seed"][0]
+    assert set(MC_BAR_OUTPUTS) <= set(seed["max_statistic"]) & set(seed["critical"])
     assert set(d["computational_error"]) >= {"v_north", "lat", "yaw"}
     assert {c["id"] for c in d["thesis"]} >= {"gyro_scale_factor_roll_steps", "all_gyro_84min"}
     md = write_validation_report(reduced, tmp_path / "out")

@@ -8,12 +8,12 @@ from typing import Any
 from linerr.report.context import Context, num_table
 from linerr.report.document import Section
 
-__all__ = ["FRACTION_CASES", "suite_section"]
+__all__ = ["MONTE_CARLO_CASES", "suite_section"]
 
-FRACTION_CASES = frozenset({"random_walk"})
-"""Analytic cases whose nonlinear figure is a statistic, not a relative error: the fraction of
-times the Monte Carlo sample sigma lies inside the 99 % chi-square band around the formula
-(:mod:`linerr.validate.analytic`), which must be at least its tolerance."""
+MONTE_CARLO_CASES = frozenset({"random_walk"})
+"""Analytic cases whose nonlinear figure is a statistic, not a relative error: the Monte Carlo's
+largest studentized log-variance ratio against the formula over its 99 % simultaneous critical
+value (:mod:`linerr.validate.analytic`, :mod:`linerr.validate.montecarlo`), at most 1."""
 
 
 def _nrms_table(vr: Any) -> Any:
@@ -40,10 +40,10 @@ def _nrms_table(vr: Any) -> Any:
 
 
 def _analytic_row(a: Any) -> tuple[Any, ...]:
-    if a.name in FRACTION_CASES:
-        nl_metric = "fraction of times inside the 99 % chi-square band (Monte Carlo)"
-        nl_tol = f">= {a.nonlinear_tol:.3g}"
-        nl_ok = a.nonlinear_error >= a.nonlinear_tol
+    if a.name in MONTE_CARLO_CASES:
+        nl_metric = "Monte Carlo max |z| over its 99 % simultaneous critical value"
+        nl_tol = f"<= {a.nonlinear_tol:.3g}"
+        nl_ok = a.nonlinear_error <= a.nonlinear_tol
     else:
         nl_metric = "largest relative error against the formula"
         nl_tol = f"<= {a.nonlinear_tol:.3g}"
