@@ -89,8 +89,8 @@ def test_linear_response_to_a_given_start_matches_the_simulator(
 
 def test_monte_carlo_matches_the_covariance(thesis_scenario: Any, short: Any) -> None:
     """Random starts (uniform phase per run and axis): the sample deviation of 200 runs against
-    the linear sigma, chi-square at 99 % pointwise, at least 95 % of the tested times inside
-    (the rule of linerr.validate.montecarlo)."""
+    the linear sigma, inside the simultaneous 99 % band at every tested time (the test of
+    linerr.validate.montecarlo)."""
     from linerr.nav import monte_carlo
     from linerr.validate.metrics import noise_floors
     from linerr.validate.montecarlo import compare_monte_carlo
