@@ -11,7 +11,6 @@ from linerr.validate import MC_BAR_OUTPUTS, NRMS_BAR, OUTPUT_CLASS, build_cases
 from linerr.validate.runner import run_validation
 
 
-
 @pytest.fixture(scope="module")
 def reduced():
     return run_validation(load_scenario("thesis"), n_runs=200, seeds=(11,), durations=(1800.0,))
