@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import tomllib
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import CliRunner
@@ -428,3 +429,35 @@ def test_scenario_check_prints_every_effective_value(tmp_path: Path) -> None:
     assert lines[-1] == "ok"
     code, out = run("scenario", "check")
     assert "analysis   duration = the profile's own length, 1800 s  (default)" in out
+
+
+def test_report_shows_the_other_start_unless_told_not_to(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`linerr report` passes the second answer: by default the other start of the same
+    scenario; --second picks a scenario, --no-second leaves it out, both at once is refused."""
+    import linerr.report as report
+
+    seen: list[tuple[Any, Any]] = []
+
+    def fake(sc: Any, out: Path, **kw: Any) -> Path:
+        seen.append((sc, kw["second"]))
+        return Path(out) / "index.html"
+
+    monkeypatch.setattr(report, "write_report", fake)
+    out = str(tmp_path / "rep")
+    assert run("report", "--out", out)[0] == 0
+    sc, second = seen[-1]
+    assert sc.alignment.mode == "truth"
+    assert second.alignment.mode == "stationary"
+    assert second.name == "thesis"
+    assert run("report", "thesis-aligned", "--out", out)[0] == 0
+    assert seen[-1][1].alignment.mode == "truth"
+    assert run("report", "--out", out, "--second", "transport")[0] == 0
+    assert seen[-1][1].name == "transport"
+    assert run("report", "--out", out, "--no-second")[0] == 0
+    assert seen[-1][1] is None
+    n = len(seen)
+    code, output = run("report", "--out", out, "--no-second", "--second", "thesis-aligned")
+    assert_bad_input(code, output, "--second thesis-aligned and --no-second")
+    assert len(seen) == n

@@ -15,6 +15,10 @@ Public API
         ``svg``), data/*.csv (one per table), data/histories.nc.gz (every plotted history and
         the full linear budget, gzipped netCDF, self-describing; ``xarray.open_dataset`` reads
         it as it is) and data/report.json (every number, provenance, timings).
+    default_second(scenario) -> Scenario
+        The scenario ``linerr report`` shows beside ``scenario`` by default: the same with the
+        bundled ``thesis-aligned`` alignment when it starts at truth, starting at truth when it
+        aligns (:mod:`linerr.report.sections.alignment`).
     SECTION_BUILDERS
         The ordered section builders (name, callable, optional); tests monkeypatch them.
 """
@@ -52,8 +56,9 @@ from linerr.report.sections import (
     validation_section,
     wants_second_answer,
 )
+from linerr.report.sections.alignment import default_second
 
-__all__ = ["SECTION_BUILDERS", "fmt_num", "write_report"]
+__all__ = ["SECTION_BUILDERS", "default_second", "fmt_num", "write_report"]
 
 SectionBuilder = Callable[[Context], Section]
 
@@ -323,9 +328,10 @@ def write_report(
         Write into a folder that holds files linerr did not write (they are kept, nothing of
         theirs is removed).
     second : linerr.scenario.Scenario, optional
-        A second scenario whose answer is shown beside this one's (same limits), for example
-        the aligned variant of a scenario that starts at truth
-        (:mod:`linerr.report.sections.alignment`).
+        A second scenario whose answer is shown beside this one's (same limits; linear work
+        only, no nonlinear run or Monte Carlo), for example :func:`default_second` (what
+        ``linerr report`` passes unless ``--no-second``), with a line in the summary
+        (:mod:`linerr.report.sections.alignment`). None: one answer.
     analytic : bool
         Include the validation suite's closed-form (analytic) cases: they check the library
         itself, whatever the scenario, and cost several seconds (``linerr validate`` runs them).

@@ -13,7 +13,7 @@ import pytest
 
 import linerr.report as report
 from linerr.fileio import output_folder
-from linerr.report import fmt_num, write_report
+from linerr.report import default_second, fmt_num, write_report
 from linerr.scenario import bundled_scenario_text, load_scenario
 from tests.environment import CHROMIUM, headless_chromium, needs_chromium
 
@@ -91,6 +91,7 @@ def built(tmp_path_factory: pytest.TempPathFactory) -> Path:
             mc_runs=20,
             workers=1,
             svg=False,
+            second=default_second(sc),
         )
     assert lines, "progress callback was never called"
     return index
@@ -145,6 +146,44 @@ def test_html_tables_print_the_csv_numbers(built: Path) -> None:
                 assert h == shown, (name, h, c)
                 n_numbers += 1
     assert n_numbers > 200
+
+
+@pytest.mark.slow
+def test_second_answer_prints_the_aligned_budget(built: Path, tmp_path: Path) -> None:
+    """The rendered page's second-answer table holds the aligned scenario's own linear budget
+    (``with_alignment`` of the bundled thesis-aligned alignment), and the summary links to it."""
+    parser = _Tables()
+    page = built.read_text(encoding="utf-8")
+    parser.feed(page)
+    table = next(tb for tb in parser.tables if "(data: second_answer.csv)" in str(tb["caption"]))
+    rows = table["rows"]
+    assert isinstance(rows, list)
+    assert rows[0] == [
+        "quantity",
+        "unit",
+        "thesis-short, truth start",
+        "thesis-short, 10-min stationary alignment",
+    ]
+    cells = {r[0]: r for r in rows[1:]}
+    sc = load_scenario(_short_scenario(tmp_path))
+    aligned = sc.with_alignment(load_scenario("thesis-aligned").alignment)
+    for budget, column in ((sc.budget(), 2), (aligned.budget(), 3)):
+        cov = budget.covariance
+        expected = {
+            "CEP at the end": float(cov.cep()[-1]) / 1852.0,
+            "CEP rate at the end": float(cov.cep_rate()[-1]) * 3600.0 / 1852.0,
+            "one sigma v_north at the end": float(cov.sigma()["v_north"][-1]) / 0.3048,
+            "one sigma v_east at the end": float(cov.sigma()["v_east"][-1]) / 0.3048,
+        }
+        for name, value in expected.items():
+            assert cells[name][column] == fmt_num(value), (name, column)
+    assert cells["CEP rate at the end"][2] != cells["CEP rate at the end"][3]
+    # the summary's line links to the section
+    summary = page.split('<section id="summary"', 1)[1].split("</section>", 1)[0]
+    line = next(p for p in summary.split("<p>") if p.startswith("<b>Second answer"))
+    assert "10-min stationary alignment" in line
+    assert 'href="#second-answer"' in line
+    assert 'id="second-answer"' in page
 
 
 @pytest.mark.slow
@@ -313,6 +352,10 @@ def test_first_screen_is_the_decision(built: Path, browser: Any) -> None:
     for p in summary.find_elements("css selector", "p"):
         if p.text.startswith(("Cost of the allocated set", "Verification of the allocated set")):
             assert p.rect["y"] + p.rect["height"] <= height, p.text  # on the first screen
+    second = next(
+        p for p in summary.find_elements("css selector", "p") if p.text.startswith("Second answer")
+    )
+    assert second.rect["y"] + second.rect["height"] <= height, second.text  # on the first screen
     buy = summary.find_element("css selector", "table")
     assert buy.rect["y"] < height  # the allocation table starts on the first screen
     header = [th.text for th in buy.find_elements("css selector", "th")]

@@ -23,6 +23,7 @@ __all__ = [
     "allocation_rows",
     "allocation_section",
     "group_costs",
+    "limits_for",
     "run_allocation",
     "usable_limits",
     "verification_rows",
@@ -34,10 +35,26 @@ METHODS = ("statistical", "worst_case", "signed")
 def usable_limits(ctx: Context) -> list[Any]:
     """The scenario's limits the allocator uses (velocity, horizontal, CEP), starting after
     t = 0 where a rate limit without floor would be 0."""
+    return limits_for(ctx.scenario.limits, ctx.budget)
+
+
+def limits_for(limits: Any, budget: Any) -> list[Any]:
+    """The limits of ``limits`` the allocator uses on ``budget``'s output times (velocity,
+    horizontal, CEP), starting after t = 0 where a rate limit without floor would be 0.
+
+    Parameters
+    ----------
+    limits : sequence of linerr.limits.Limit
+    budget : linerr.propagate.ErrorBudget
+
+    Returns
+    -------
+    list of linerr.limits.Limit
+    """
     from linerr.allocate.adapter import USABLE_OUTPUTS
 
-    limits = [lim for lim in ctx.scenario.limits if lim.output in USABLE_OUTPUTS]
-    t = np.asarray(ctx.budget.responses.time)
+    limits = [lim for lim in limits if lim.output in USABLE_OUTPUTS]
+    t = np.asarray(budget.responses.time)
     # the response table starts at t = 0, where a rate limit without floor is 0: skip t = 0
     if limits and t[0] == 0.0 and any(lim.rate is not None and lim.floor == 0.0 for lim in limits):
         limits = [replace(lim, start=max(lim.start, float(t[1]))) for lim in limits]

@@ -8,6 +8,7 @@ from typing import Any
 
 from linerr.report.context import Context, num_table
 from linerr.report.document import Section
+from linerr.report.sections.alignment import summary_line
 from linerr.report.sections.allocation import allocation_rows, run_allocation
 from linerr.report.sections.common import esc, margin_words
 from linerr.report.sections.readings import (
@@ -164,6 +165,9 @@ def summary_section(ctx: Context) -> Section:
         f"<b>Does the nominal sensor set '{esc(ctx.sensor_set.name)}' meet the spec?</b>"
         + html_lines
     )
+    second = summary_line(ctx)
+    if second is not None:
+        sec.add(second)
     res = main.result
     if not res.feasible:
         sec.add(
