@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -56,6 +57,7 @@ __all__ = [
     "GRAVITY_KEYS",
     "GRAVITY_SOURCES",
     "GRAVITY_TITLES",
+    "SHEET_UNITS",
     "TYPICAL",
     "GravityDisturbance",
     "GravityInputs",
@@ -78,6 +80,9 @@ GRAVITY_SOURCES: tuple[str, ...] = (
     "gravity.anomaly.down",
 )
 """Source names, in NED component order (xi, eta, anomaly)."""
+
+SHEET_UNITS: Mapping[str, str] = MappingProxyType({"anomaly": "mGal", "deflection": "arcsec"})
+"""The unit each term's one sigma is stated in (the ``[gravity]`` table, reports, sliders)."""
 
 GRAVITY_TITLES: Mapping[str, str] = {
     "gravity": "gravity disturbance",
@@ -265,7 +270,7 @@ def gravity_toml(disturbance: GravityDisturbance | None, *, table: str = "gravit
     from linerr.units import format_quantity
 
     lines = [f"[{table}]"]
-    for term, unit in (("anomaly", "mGal"), ("deflection", "arcsec")):
+    for term, unit in SHEET_UNITS.items():
         sigma = getattr(disturbance, term)
         if sigma > 0.0:
             dist = getattr(disturbance, f"{term}_distance")

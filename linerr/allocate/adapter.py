@@ -86,7 +86,7 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
         names.append(name)
         nominal.append(tol)
         signs.append(1.0 if r.sources.sign[i] >= 0 else -1.0)
-        units.append(sensor_set.source(name).display_unit if name in sensor_set else "")
+        units.append(sensor_set.source(name).sheet_unit if name in sensor_set else "")
     unit_response = np.ascontiguousarray(r.linear[:, rows, :][:, :, cols])
     n_t = len(r.time)
     fixed_var = np.zeros((n_t, len(rows)))
@@ -116,7 +116,7 @@ def response_table_from_budget(budget: Any, sensor_set: Any) -> ResponseTable:
             continue
         noise_names.append(name)
         noise_nominal.append(tol)
-        noise_units.append(sensor_set.source(name).display_unit if name in sensor_set else "")
+        noise_units.append(sensor_set.source(name).sheet_unit if name in sensor_set else "")
         unit_var.append(var / tol**2)
         unit_cross.append(np.asarray(cov.noise_cross[k]) / tol**2)
     n_n = len(noise_names)

@@ -108,18 +108,26 @@ def _sources(budget: Any) -> tuple[list[str], list[int], list[str], list[int]]:
 
 def _groups(sensor_set: Any, table: Any, names: list[str]) -> list[dict[str, Any]]:
     """Sliders: one group per dotted prefix, members with their nominal tolerance in data-sheet
-    units (sources outside the sensor set, a given alignment's ``init.*`` errors, in SI)."""
+    units (:attr:`linerr.sensors.spec.SourceSpec.sheet_unit`: a small angle in urad or arcsec,
+    never rad; the gravity disturbance in :data:`linerr.gravity.SHEET_UNITS`; the baro
+    reference's terms and a given alignment's ``init.*`` errors in SI)."""
+    from linerr.gravity import SHEET_UNITS
     from linerr.units import to_unit
 
     groups: dict[str, dict[str, Any]] = {}
     for name in names:
         g = name.rsplit(".", 1)[0]
+        sensor, term = name.split(".")[:2]
+        tol = float(table.tolerance[table.index(name)])
         if name in sensor_set:
             src = sensor_set.source(name)
-            unit = src.display_unit or src.si_unit
+            unit = src.sheet_unit or src.si_unit
             nominal = float(to_unit(src.tolerance, unit)) if unit else float(src.tolerance)
+        elif sensor == "gravity" and term in SHEET_UNITS:
+            unit = SHEET_UNITS[term]
+            nominal = float(to_unit(tol, unit))
         else:
-            unit, nominal = "SI", float(table.tolerance[table.index(name)])
+            unit, nominal = "SI", tol
         entry = groups.setdefault(g, {"name": g, "members": [], "nominal": [], "unit": unit})
         entry["members"].append(name)
         entry["nominal"].append(nominal)

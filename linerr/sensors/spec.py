@@ -462,6 +462,23 @@ class SourceSpec:
         return self.spec.quantity
 
     @property
+    def sheet_unit(self) -> str:
+        """The unit a data sheet states this tolerance in, for tables and sliders.
+
+        :attr:`display_unit` (the unit the value was written in), except a small angle written
+        in radians (a misalignment ``"5e-5 rad"``, a pulse weight in rad), which is shown in its
+        term's own unit, :attr:`TermSpec.display_unit` (``urad`` for a misalignment, ``arcsec``
+        for a quantization), as data sheets state them.
+
+        Returns
+        -------
+        str
+        """
+        if self.quantity == "angle" and float(to_unit(1.0, self.display_unit)) == 1.0:
+            return self.spec.display_unit
+        return self.display_unit
+
+    @property
     def deterministic_value(self) -> float:
         """``sign * tolerance`` (SI): the thesis's deterministic value."""
         return self.sign * self.tolerance

@@ -187,6 +187,34 @@ def test_second_answer_prints_the_aligned_budget(built: Path, tmp_path: Path) ->
 
 
 @pytest.mark.slow
+def test_small_angles_in_data_sheet_units(built: Path) -> None:
+    """The thesis writes its misalignments "5e-5 rad": every tolerance table of the page shows
+    them in the sensor spec's unit (urad, 50), never in radians."""
+    parser = _Tables()
+    parser.feed(built.read_text(encoding="utf-8"))
+    by_name = {
+        str(tb["caption"]).rsplit("(data: ", 1)[1].split(".csv")[0]: tb for tb in parser.tables
+    }
+    checked = 0
+    for name, key, value_col in (
+        ("sensors", "gyro.misalignment.xy", "tolerance"),
+        ("summary_allocation", "gyro.misalignment", "now"),
+        ("allocation_tolerances", "accel.misalignment", "allocated"),
+        ("second_allocation", "accel.misalignment", "now"),
+    ):
+        rows = by_name[name]["rows"]
+        assert isinstance(rows, list)
+        head = rows[0]
+        row = next(r for r in rows[1:] if r[0] == key)
+        assert row[head.index("unit")] == "urad", (name, row)
+        assert row[head.index(value_col)] == "50", (name, row)
+        for r in rows[1:]:
+            assert r[head.index("unit")] != "rad", (name, r)
+        checked += 1
+    assert checked == 4
+
+
+@pytest.mark.slow
 def test_failure_leaves_no_output(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     sc = load_scenario(_short_scenario(tmp_path))
     partial: list[str] = []

@@ -63,6 +63,36 @@ def test_payload_is_generic_over_the_sensor_set(
     assert payload["t"][-1] == pytest.approx(float(r.time[-1]))
 
 
+def test_sliders_show_small_angles_in_data_sheet_units(payload: dict[str, Any]) -> None:
+    """The thesis writes its misalignments "5e-5 rad": the sliders show them as a data sheet
+    does (the sensor spec's unit, urad), never in radians; quantization stays in arcsec."""
+    groups = {g["name"]: g for g in payload["groups"]}
+    for name in ("gyro.misalignment", "accel.misalignment"):
+        assert groups[name]["unit"] == "urad"
+        assert groups[name]["nominal"] == pytest.approx([50.0] * 6, rel=1e-12)
+    assert groups["gyro.quantization"]["unit"] == "arcsec"
+    assert groups["gyro.quantization"]["nominal"] == pytest.approx([1.57] * 3, rel=1e-12)
+    assert all(g["unit"] not in ("rad", "SI") for g in payload["groups"])
+
+
+def test_gravity_sliders_in_its_table_units(tmp_path: Path) -> None:
+    """The deflection of the vertical (an angle) and the anomaly in the [gravity] table's units
+    (arcsec, mGal), not SI."""
+    from linerr.scenario import bundled_scenario_text, load_scenario
+
+    text = bundled_scenario_text("thesis-aligned").replace(
+        'sensor_rate = "50 Hz"', 'duration = "60 s"\nsensor_rate = "50 Hz"'
+    )
+    path = tmp_path / "aligned.toml"
+    path.write_text(text, encoding="utf-8")
+    sc = load_scenario(path)
+    groups = {g["name"]: g for g in whatif_payload(sc.budget(), sc.sensors(), sc.limits)["groups"]}
+    assert groups["gravity.deflection"]["unit"] == "arcsec"
+    assert groups["gravity.deflection"]["nominal"] == pytest.approx([5.0, 5.0], rel=1e-12)
+    assert groups["gravity.anomaly"]["unit"] == "mGal"
+    assert groups["gravity.anomaly"]["nominal"] == pytest.approx([30.0], rel=1e-12)
+
+
 def test_end_values_are_the_budgets_own(payload: dict[str, Any], thesis_budget: Any) -> None:
     """The float64 end values reproduce Python's CEP rate at the nominal set to rounding."""
     from linerr.propagate.cep import cep_from_covariance
@@ -147,6 +177,8 @@ def test_allocated_button_loads_the_allocated_ratios(
     browser.find_element("id", "nominal").click()
     scales = browser.execute_script("return Object.assign({}, window.linerrWhatIf.scales())")
     assert set(scales.values()) == {1.0}
+    label = browser.find_element("id", "val-gyro.misalignment").text
+    assert label.endswith("50.0 urad"), label  # data-sheet units, not 5e-05 rad
     rows = browser.find_elements("css selector", "#margins tr")
     assert len(rows) == len(payload["limits"])
     assert all(("within" in r.text) or ("exceeds" in r.text) for r in rows)

@@ -35,6 +35,22 @@ def test_source_spec_fields_from_term():
     assert src.display() == "50 urad"
 
 
+def test_sheet_unit_shows_a_small_angle_as_a_data_sheet_does():
+    # written in radians (the thesis's "5e-5 rad"): the term's own unit from TERMS
+    mis = SourceSpec("accel.misalignment.xy", 5e-5, display_unit="rad")
+    assert mis.display_unit == "rad"  # as written
+    assert mis.sheet_unit == TERMS["accel.misalignment"].display_unit == "urad"
+    assert SourceSpec("gyro.quantization.x", 7.6e-6, display_unit="rad").sheet_unit == "arcsec"
+    # a data-sheet angle unit as written is kept, and so is every non-angle unit
+    assert SourceSpec("gyro.misalignment.xy", 5e-5, display_unit="arcsec").sheet_unit == "arcsec"
+    assert SourceSpec("gyro.misalignment.xy", 5e-5, display_unit="deg").sheet_unit == "deg"
+    assert SourceSpec("gyro.bias.x", 4.8e-8, display_unit="rad/s").sheet_unit == "rad/s"
+    thesis = load_sensor_set("thesis-laser")
+    angles = [s for s in thesis.sources if s.quantity == "angle"]
+    assert angles
+    assert all(s.sheet_unit in ("urad", "arcsec") for s in angles)
+
+
 def test_source_spec_is_frozen():
     src = SourceSpec("accel.bias.z", 1e-3)
     with pytest.raises(dataclasses.FrozenInstanceError):

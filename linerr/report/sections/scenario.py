@@ -18,7 +18,7 @@ def _sensor_rows(sensor_set: Any) -> list[tuple[Any, ...]]:
 
     rows = []
     for s in sensor_set.sources:
-        unit = s.display_unit or s.si_unit
+        unit = s.sheet_unit or s.si_unit
         value = float(to_unit(s.tolerance, unit)) if unit else float(s.tolerance)
         rows.append((s.name, s.kind, value, unit, s.sign, s.ref or ""))
     return rows
@@ -94,8 +94,9 @@ def scenario_section(ctx: Context) -> Section:
     sec.add(
         num_table(
             "sensors",
-            f"Sensor error sources of set '{ctx.sensor_set.name}' (tolerance in its display "
-            "unit; deterministic runs use sign x tolerance, random draws use it as one sigma)",
+            f"Sensor error sources of set '{ctx.sensor_set.name}' (tolerance in its data-sheet "
+            "unit, small angles in urad or arcsec; deterministic runs use sign x tolerance, "
+            "random draws use it as one sigma)",
             ("source", "kind", "tolerance", "unit", "sign", "reference"),
             _sensor_rows(ctx.sensor_set),
             label="tab:sensors",
