@@ -6,9 +6,12 @@ figures, HTML, the what-if page, the netCDF histories), beside the harness's in-
 baseline; its CPU time includes the Monte Carlo workers (the harness counts the children it
 waited for). After each run it records the sizes the issue bounds (index.html <= 2 MB, the
 folder <= 10 MB) and prints them. ``whatif_recompute_in_browser`` opens what-if.html in headless
-Chromium (Debian's chromium and chromium-driver, through selenium), moves a slider ten times
-and records the page's own timing of each recompute (superposition and margins, then plotly's
-redraw), target < 50 ms; skipped where no browser is installed.
+Chromium (Debian's chromium and chromium-driver, through selenium), drags a slider over its range
+(25 moves, each waited for until drawn) and records the page's own timing of each move from the
+input event to the figure drawn (superposition and margins, then plotly's redraw): median and
+largest, target < 50 ms; ``whatif_slider_redraw`` is the harness's row of the same: one move,
+timed by the harness from the call to the figure drawn (a WebDriver round trip included).
+Skipped where no browser is installed.
 
 Run ``python benchmarks/run.py report --repeat 1`` (the harness), or this file for the figures
 alone.
@@ -100,29 +103,44 @@ def _driver() -> Any:
     return webdriver.Chrome(service=Service(DRIVER), options=opts)
 
 
+_DRAG = """
+const done = arguments[arguments.length - 1];
+const el = document.getElementById('g-accel.bias');
+const values = arguments[0];
+const out = [];
+let i = 0;
+function step() {
+  if (i === values.length) { done(out); return; }
+  el.value = String(values[i++]);
+  el.dispatchEvent(new Event('input', {bubbles: true}));
+  window.linerrWhatIf.whenDrawn().then(() => {
+    const ms = document.getElementById('ms').dataset;
+    out.push([Number(ms.value), Number(ms.compute), Number(ms.draw)]);
+    setTimeout(step, 0);
+  });
+}
+step();
+"""
+
+
 def whatif_recompute_in_browser() -> None:
-    """what-if.html in headless Chromium: ten slider moves, the page's own recompute timing."""
+    """what-if.html in headless Chromium: a drag of the accelerometer-bias slider over its range
+    (25 moves, each waited for until drawn), the page's own timing of each move, input to
+    drawn."""
     driver = _driver()
     try:
+        driver.set_script_timeout(120)
         driver.get(_page().resolve().as_uri())
-        total, compute, draw = [], [], []
-        for k in range(10):
-            driver.execute_script(
-                "const el = document.getElementById('g-accel.bias');"
-                "el.value = String(arguments[0]);"
-                "el.dispatchEvent(new Event('input', {bubbles: true}));",
-                -0.05 * (k + 1),
-            )
-            el = driver.find_element("id", "ms")
-            total.append(float(el.get_attribute("data-value")))
-            compute.append(float(el.get_attribute("data-compute")))
-            draw.append(float(el.get_attribute("data-draw")))
+        values = [-2.0 + 3.0 * k / 24 for k in range(25)]
+        steps = driver.execute_async_script(_DRAG, values)
     finally:
         driver.quit()
+    total = [s[0] for s in steps]
     BROWSER.update(
         recompute_ms=statistics.median(total),
-        superposition_and_margins_ms=statistics.median(compute),
-        plotly_redraw_ms=statistics.median(draw),
+        recompute_max_ms=max(total),
+        superposition_and_margins_ms=statistics.median(s[1] for s in steps),
+        plotly_redraw_ms=statistics.median(s[2] for s in steps),
     )
     print("  browser: " + ", ".join(f"{k} {v:.1f}" for k, v in BROWSER.items()))
 
@@ -130,12 +148,46 @@ def whatif_recompute_in_browser() -> None:
 whatif_recompute_in_browser.repeat = 1  # type: ignore[attr-defined]
 whatif_recompute_in_browser.warmup = 0  # type: ignore[attr-defined]
 
+_MOVE = """
+const done = arguments[arguments.length - 1];
+const el = document.getElementById('g-accel.bias');
+el.value = String(arguments[0]);
+el.dispatchEvent(new Event('input', {bubbles: true}));
+window.linerrWhatIf.whenDrawn()
+  .then(() => done(Number(document.getElementById('ms').dataset.value)));
+"""
+
+
+@cache
+def _open_page() -> Any:
+    import atexit
+
+    driver = _driver()
+    atexit.register(driver.quit)
+    driver.set_script_timeout(60)
+    driver.get(_page().resolve().as_uri())
+    return driver
+
+
+_MOVES = [0]
+
+
+def whatif_slider_redraw() -> None:
+    """One slider move on what-if.html in headless Chromium until the figure is drawn (the
+    page's recompute and plotly's redraw, plus one WebDriver round trip); the values step over
+    the slider's range so every call changes the figure and, now and then, an axis range."""
+    k = _MOVES[0] = _MOVES[0] + 1
+    _open_page().execute_async_script(_MOVE, -2.0 + 3.0 * ((7 * k) % 25) / 24)
+
+
 BENCHMARKS = {"report_cli_process": report_cli_process}
 SKIPPED: dict[str, str] = {}
 if CHROMIUM.exists() and Path(DRIVER).exists():
     BENCHMARKS["whatif_recompute_in_browser"] = whatif_recompute_in_browser
+    BENCHMARKS["whatif_slider_redraw"] = whatif_slider_redraw
 else:
     SKIPPED["whatif_recompute_in_browser"] = "needs Debian's chromium and chromium-driver"
+    SKIPPED["whatif_slider_redraw"] = "needs Debian's chromium and chromium-driver"
 
 if __name__ == "__main__":
     import time

@@ -216,68 +216,136 @@
   }
 
   // ----------------------------------------------------------------------------- drawing
+  // A redraw is plotly's animate fast path on the changing traces only (new y arrays, no
+  // relayout): plotly's full redraw (restyle / react) redraws and measures every axis's tick
+  // labels and re-derives the whole figure, 60-250 ms for these four panels, of which the data
+  // itself is a few ms. The y ranges are set here, not autoranged: a panel's range changes (a
+  // relayout of that axis) only when its data leave it or fill less than a third of it, so a
+  // slider drag redraws axes a few times per decade, not on every step. Rapid moves coalesce:
+  // a new frame interrupts the one in progress ("immediate"), so the page draws the latest only.
   const PANELS = D.panels;           // [[output, title, unit], ...]
-  const tmin = T.map((x) => x / 60);
+  // typed arrays throughout: plotly takes them as they are (no per-point number check)
+  const tmin = Float64Array.from(T, (x) => x / 60);
+  // the two-sided one-sigma band as one trace: the upper branch, a gap, the lower branch
+  const tband = new Float64Array(2 * NT + 1);
+  tband.set(tmin, 0); tband[NT] = NaN; tband.set(tmin, NT + 1);
+  const ANIM = { mode: "immediate", transition: { duration: 0 }, frame: { duration: 0, redraw: false } };
+  const CONFIG = { responsive: true, displayModeBar: false };
+  const FILL = 1 / 3;                // a range shrinks when its data fill less than this
+
+  function axisName(p) { return p === 0 ? "" : String(p + 1); }
+
+  // the traces that change with the sliders (their indices in the figure) and the spec lines
+  // (fixed), per panel
+  const DYN = [];
+  const PANEL_OF = [];
 
   function traces(r, lims) {
     const out = [];
-    PANELS.forEach(([o, title, unit], p) => {
-      const ax = p === 0 ? "" : String(p + 1);
+    const first = DYN.length === 0;
+    PANELS.forEach(([o], p) => {
+      const ax = axisName(p);
       const xa = "x" + ax, ya = "y" + ax;
       let sig, det;
       if (o === "horizontal_position") {
-        sig = T.map((_, t) => cep(r.vr[OI.north * NT + t], r.vr[OI.east * NT + t], r.ne[t]));
-        det = T.map((_, t) => Math.hypot(r.det[OI.north * NT + t], r.det[OI.east * NT + t]));
+        sig = new Float64Array(NT);
+        det = new Float64Array(NT);
+        for (let t = 0; t < NT; t++) {
+          sig[t] = cep(r.vr[OI.north * NT + t], r.vr[OI.east * NT + t], r.ne[t]);
+          det[t] = Math.hypot(r.det[OI.north * NT + t], r.det[OI.east * NT + t]);
+        }
       } else {
-        sig = T.map((_, t) => Math.sqrt(r.vr[OI[o] * NT + t]));
-        det = T.map((_, t) => r.det[OI[o] * NT + t]);
+        sig = new Float64Array(2 * NT + 1);
+        det = r.det.slice(OI[o] * NT, (OI[o] + 1) * NT);
+        sig[NT] = NaN;
+        for (let t = 0; t < NT; t++) {
+          const v = Math.sqrt(r.vr[OI[o] * NT + t]);
+          sig[t] = v;
+          sig[NT + 1 + t] = -v;
+        }
       }
       const sname = o === "horizontal_position" ? "CEP" : "one sigma";
-      out.push({ x: tmin, y: sig, xaxis: xa, yaxis: ya, name: sname, line: { color: "#1f77b4" }, legendgroup: "s", showlegend: p === 0 });
-      if (o !== "horizontal_position") {
-        out.push({ x: tmin, y: sig.map((v) => -v), xaxis: xa, yaxis: ya, name: sname, line: { color: "#1f77b4" }, legendgroup: "s", showlegend: false });
-      }
-      out.push({ x: tmin, y: det, xaxis: xa, yaxis: ya, name: "deterministic (signed tolerances)", line: { color: "#e76f51", dash: "dash" }, legendgroup: "d", showlegend: p === 0 });
+      const band = o === "horizontal_position" ? tmin : tband;
+      const add = (trace, dynamic) => {
+        if (first) { if (dynamic) DYN.push(out.length); PANEL_OF.push(p); }
+        out.push(trace);
+      };
+      add({ x: band, y: sig, xaxis: xa, yaxis: ya, name: sname, line: { color: "#1f77b4" }, connectgaps: false }, true);
+      add({ x: tmin, y: det, xaxis: xa, yaxis: ya, name: "deterministic (signed tolerances)", line: { color: "#e76f51", dash: "dash" } }, true);
       lims.filter((m) => m.lim.output === o || (o === "horizontal_position" && m.lim.output === "cep")).forEach((m) => {
-        const b = T.map((x) => (x >= m.lim.start && x <= m.lim.end ? bound(m.lim, x) : null));
-        out.push({ x: tmin, y: b, xaxis: xa, yaxis: ya, name: "spec limit", line: { color: "#b42318", dash: "dot" }, legendgroup: "l", showlegend: p === 0 });
+        const b = Float64Array.from(T, (x) => (x >= m.lim.start && x <= m.lim.end ? bound(m.lim, x) : NaN));
+        add({ x: tmin, y: b, xaxis: xa, yaxis: ya, name: "spec limit", line: { color: "#b42318", dash: "dot" } }, false);
       });
     });
     return out;
   }
 
-  function layout() {
+  function niceUp(v) {
+    // the smallest 1, 2, 2.5 or 5 x 10^n at or above v
+    const e = Math.pow(10, Math.floor(Math.log10(v)));
+    for (const f of [1, 2, 2.5, 5, 10]) if (f * e >= v * (1 - 1e-12)) return f * e;
+    return 10 * e;
+  }
+
+  const ranges = [];                 // per panel: the y range drawn
+
+  function wantedRanges(tr) {
+    // per panel, the range its data need: [0, H] for the radial error, [-H, H] otherwise
+    const top = PANELS.map(() => 0);
+    tr.forEach((trace, i) => {
+      const p = PANEL_OF[i];
+      for (const v of trace.y) if (Number.isFinite(v)) top[p] = Math.max(top[p], Math.abs(v));
+    });
+    return PANELS.map(([o], p) => {
+      const need = 1.05 * (top[p] > 0 ? top[p] : 1e-12);
+      const cur = ranges[p];
+      const h = cur ? cur[1] : 0;
+      const keep = cur && need <= h && need >= FILL * h;
+      if (keep) return cur;
+      const H = niceUp(need);
+      return o === "horizontal_position" ? [0, H] : [-H, H];
+    });
+  }
+
+  function layout(yr) {
     const lay = { height: 640, margin: { t: 30, l: 60, r: 10, b: 40 }, grid: { rows: 2, columns: 2, pattern: "independent" }, showlegend: false, hovermode: false };
-    // no plotly legend and no hover layer: they were most of each redraw's time; the legend is
-    // plain HTML above the plot
+    // no plotly legend and no hover layer: the legend is plain HTML above the plot
     PANELS.forEach(([o, title, unit], p) => {
-      const ax = p === 0 ? "" : String(p + 1);
-      // the time axis never changes: a fixed range spares plotly its autorange on every redraw
+      const ax = axisName(p);
+      // the time axis never changes; the y ranges are set by wantedRanges (no autorange)
       lay["xaxis" + ax] = { title: { text: "time [min]" }, range: [0, tmin[NT - 1]], autorange: false };
-      lay["yaxis" + ax] = { title: { text: `${title} [${unit}]` } };
+      lay["yaxis" + ax] = { title: { text: `${title} [${unit}]` }, range: yr[p].slice(), autorange: false };
     });
     return lay;
   }
 
-  let drawn = false;
+  let drawn = null;                  // the promise of the first plot, then of the last redraw
+
+  function draw(r, lims) {
+    const tr = traces(r, lims);
+    const yr = wantedRanges(tr);
+    if (drawn === null) {
+      yr.forEach((x, p) => { ranges[p] = x; });
+      return Plotly.newPlot("plot", tr, layout(yr), CONFIG);
+    }
+    const moved = {};
+    yr.forEach((x, p) => {
+      if (x !== ranges[p]) { moved["yaxis" + axisName(p) + ".range"] = x.slice(); ranges[p] = x; }
+    });
+    // a changed range first (it holds even if this frame is interrupted by the next move)
+    if (Object.keys(moved).length) Plotly.relayout("plot", moved);
+    return Plotly.animate("plot", { data: DYN.map((i) => ({ y: tr[i].y })), traces: DYN }, ANIM);
+  }
 
   function fmt(x) { return Number.isFinite(x) ? x.toPrecision(4) : "n/a"; }
+
+  let asked = 0;                     // redraws asked for; the timing shown is the last one's
 
   function update() {
     const t0 = performance.now();
     const r = combine();
     const end = endValues(r.k);
     const lims = margins(r);
-    const t1 = performance.now();
-    const tr = traces(r, lims);
-    if (!drawn) {
-      Plotly.newPlot("plot", tr, layout(), { responsive: true, displayModeBar: false });
-      drawn = true;
-    } else {
-      // only the histories change: new y arrays for the same traces (no layout diff)
-      Plotly.restyle("plot", { y: tr.map((x) => x.y) }, tr.map((_, i) => i));
-    }
-    const t2 = performance.now();
     const el = document.getElementById("cep-rate");
     el.textContent = fmt(end.rate);
     el.dataset.value = end.rate.toPrecision(17);
@@ -293,16 +361,36 @@
       return `<tr><td>${m.lim.output}</td><td class="${cls}">${words(m.margin)}</td><td>${fmt(m.val)} / ${fmt(m.bound)} ${m.lim.unit}</td><td>${(m.when / 60).toFixed(1)}</td></tr>`;
     });
     document.getElementById("margins").innerHTML = rows.join("");
-    const ms = performance.now() - t0;
-    const msEl = document.getElementById("ms");
-    msEl.textContent = ms.toFixed(1);
-    msEl.dataset.value = String(ms);
-    msEl.dataset.compute = String(t1 - t0);
-    msEl.dataset.draw = String(t2 - t1);
     D.groups.forEach((g) => {
       const lab = document.getElementById("val-" + g.name);
       const f = Math.pow(10, groupLog[g.name]);
       lab.textContent = `x${f.toPrecision(3)}: ${(g.nominal[0] * r.k[g.members[0]]).toPrecision(3)} ${g.unit}`;
+    });
+    const t1 = performance.now();
+    const id = ++asked;
+    const msEl = document.getElementById("ms");
+    // the numbers above are final now; the figure follows when plotly has drawn it
+    const p = Promise.resolve(draw(r, lims)).then(() => {
+      if (id !== asked) return;      // a later move superseded this one
+      const t2 = performance.now();
+      msEl.textContent = (t2 - t0).toFixed(1);
+      msEl.dataset.value = String(t2 - t0);
+      msEl.dataset.compute = String(t1 - t0);
+      msEl.dataset.draw = String(t2 - t1);
+      msEl.dataset.drawn = String(id);
+    }, () => {});                    // an interrupted frame: the next one reports
+    drawn = p;
+  }
+
+  // Resolves when the figure shows the last move (every redraw asked for so far is drawn).
+  function whenDrawn() {
+    const id = asked;
+    return new Promise((resolve) => {
+      const check = () => {
+        if (Number(document.getElementById("ms").dataset.drawn || 0) >= id) resolve(id);
+        else setTimeout(check, 1);
+      };
+      check();
     });
   }
 
@@ -340,7 +428,7 @@
     const alloc = document.getElementById("allocated");
     if (D.allocated) alloc.addEventListener("click", () => load(D.allocated));
     else alloc.disabled = true;
-    window.linerrWhatIf = { update, groupLog, axisLog, scales };
+    window.linerrWhatIf = { update, groupLog, axisLog, scales, whenDrawn, ranges };
     update();
   }
 

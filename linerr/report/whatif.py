@@ -46,8 +46,8 @@ PANELS = (
     ("v_east", "east velocity error", "ft/s"),
     ("yaw", "yaw (heading) error", "deg"),
 )
-"""The page's panels: (output, title, unit); four, so a redraw stays fast (plotly redraws each
-subplot's axes: about a quarter of the time per panel)."""
+"""The page's panels: (output, title, unit). A slider move redraws only their changing traces
+(plotly's animate fast path, ``whatif.js``); an axis is redrawn only when its range must change."""
 
 _UNITS = {"north": "nmi", "east": "nmi"}
 

@@ -159,9 +159,83 @@ def test_page_recomputes_the_cep_rate_exactly(
     assert shown != pytest.approx(nominal, rel=1e-3)  # the sliders did change the answer
     vn = float(browser.find_element("id", "sigma-v_north").get_attribute("data-value"))
     assert vn == pytest.approx(float(b.covariance.sigma()["v_north"][-1]) / 0.3048, rel=1e-6)
-    ms = float(browser.find_element("id", "ms").get_attribute("data-value"))
-    assert np.isfinite(ms)
-    assert ms > 0.0
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert errors == []
+
+
+_DRAG = """
+const done = arguments[arguments.length - 1];
+const el = document.getElementById(arguments[0]);
+const values = arguments[1];
+const out = [];
+let i = 0;
+function panels(gd) {
+  // per y axis: its range and the largest |y| of its traces
+  const out = {};
+  for (const tr of gd.data) {
+    const name = 'yaxis' + (tr.yaxis || 'y').slice(1);
+    const top = Math.max(...Array.from(tr.y).filter(Number.isFinite).map(Math.abs));
+    const cur = out[name] || {range: gd.layout[name].range.slice(), top: 0};
+    cur.top = Math.max(cur.top, top);
+    out[name] = cur;
+  }
+  return out;
+}
+function step() {
+  if (i === values.length) { done(out); return; }
+  el.value = String(values[i++]);
+  el.dispatchEvent(new Event('input', {bubbles: true}));
+  window.linerrWhatIf.whenDrawn().then(() => {
+    const ms = document.getElementById('ms').dataset;
+    const gd = document.getElementById('plot');
+    out.push({
+      total: Number(ms.value), compute: Number(ms.compute), draw: Number(ms.draw),
+      panels: panels(gd),
+      cepEnd: gd.data[0].y[gd.data[0].y.length - 1],
+      rate: Number(document.getElementById('cep-rate').dataset.value),
+    });
+    setTimeout(step, 0);
+  });
+}
+step();
+"""
+
+
+def test_a_slider_drag_redraws_the_latest_numbers(
+    browser: Any, payload: dict[str, Any], tmp_path: Path, record_property: Any
+) -> None:
+    """A drag over the slider's whole range, one redraw after another: each drawn figure holds
+    the recomputed numbers (the CEP history ends at the headline CEP), every panel's y range
+    holds its data and is not mostly empty; the page's own timing of each recompute and redraw
+    (input to drawn) is read and reported (the benchmark harness records the figure,
+    benchmarks/bench_report.py)."""
+    browser.get(_page(payload, tmp_path))
+    browser.set_script_timeout(120)
+    values = [-2.0 + 3.0 * k / 24 for k in range(25)] + [0.0]
+    steps = browser.execute_async_script(_DRAG, "g-accel.bias", values)
+    assert len(steps) == len(values)
+    hours = payload["t_end"] / 3600.0
+    for st in steps:
+        # float32 history against the float64 headline: 1e-6 relative
+        assert st["cepEnd"] == pytest.approx(st["rate"] * hours, rel=1e-6)
+        assert len(st["panels"]) == 4
+        for name, panel in st["panels"].items():
+            lo, hi = panel["range"]
+            assert lo in (0.0, -hi), name  # the radial panel starts at 0, the others symmetric
+            assert panel["top"] <= hi, name  # every drawn curve inside its panel
+            assert panel["top"] * 1.05 >= hi / 3.0, name  # and the panel not mostly empty
+    assert steps[0]["panels"] != steps[-2]["panels"]  # x0.01 and x10 need other ranges
+    times = np.array([st["total"] for st in steps])
+    assert np.all(np.isfinite(times))
+    assert np.all(times > 0.0)
+    draws = np.array([st["draw"] for st in steps])
+    record_property("whatif_redraw_median_ms", float(np.median(times)))
+    record_property("whatif_redraw_max_ms", float(times.max()))
+    print(
+        f"what-if redraw (input to drawn): median {np.median(times):.1f} ms, max "
+        f"{times.max():.1f} ms over {len(times)} moves (plotly part median {np.median(draws):.1f} "
+        "ms); recorded by benchmarks/bench_report.py"
+    )
     errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
     assert errors == []
 
