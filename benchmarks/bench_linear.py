@@ -27,6 +27,41 @@ def _sensors() -> SensorSet:
     return load_sensor_set("thesis-laser")
 
 
+@cache
+def _quantization_case() -> tuple[object, tuple[object, ...]]:
+    """The thesis budget's model and the arguments of its quantization covariances (6 sources,
+    8 Fourier modes each: 96 response columns at 50 Hz)."""
+    import numpy as np
+
+    from linerr.errormodel.layout import LINEAR_OUTPUTS
+    from linerr.sensors import error_inputs
+
+    tr = _trajectory(None)
+    model = error_budget(tr, _sensors()).model
+    n = model.n_samples
+    ins = error_inputs(
+        np.asarray(tr.delta_theta)[:n], np.asarray(tr.delta_v)[:n], 1.0 / tr.sensor_rate, _sensors()
+    )
+    q = range(len(ins.quantization_names))
+    args = (
+        [ins.quantization_sensor[i] for i in q],
+        [int(ins.quantization_axis[i]) for i in q],
+        [float(ins.quantization_weight[i]) for i in q],
+        LINEAR_OUTPUTS.index("north"),
+        LINEAR_OUTPUTS.index("east"),
+        [ins.quantization_pulses[i] for i in q],
+    )
+    return model, args
+
+
+def quantization_covariances_30min() -> object:
+    """The random-start quantizers' covariance alone (the budget's largest part)."""
+    from linerr.propagate.quantization import quantization_covariances
+
+    model, args = _quantization_case()
+    return quantization_covariances(model, *args)  # type: ignore[arg-type]
+
+
 def _budget(duration: float | None) -> Callable[[], object]:
     def run() -> object:
         return error_budget(_trajectory(duration), _sensors())
@@ -37,4 +72,5 @@ def _budget(duration: float | None) -> Callable[[], object]:
 BENCHMARKS: dict[str, Callable[[], object]] = {
     "budget_30min": _budget(None),
     "budget_84min": _budget(5040.0),
+    "quantization_covariances_30min": quantization_covariances_30min,
 }

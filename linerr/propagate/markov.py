@@ -53,7 +53,7 @@ from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
 from linerr.health import check_covariance
-from linerr.propagate._kernels import input_moments
+from linerr.propagate._kernels import input_moments, readonly_contiguous
 
 __all__ = [
     "MarkovContribution",
@@ -294,8 +294,8 @@ def _gammas(model: ErrorModel, sources: list[_Source]) -> tuple[FloatArray, Floa
             model.Ma if frame is None else np.ascontiguousarray(frame),
             model.dv_c,
             model.f_mean_c,
-            per_unit,
-            np.array([sources[i].axis for i in rows], dtype=np.intp),
+            readonly_contiguous(per_unit),
+            readonly_contiguous([sources[i].axis for i in rows], np.intp),
             np.array([sources[i].is_gyro for i in rows], dtype=np.bool_),
             np.arange(len(rows), dtype=np.intp),
             m,

@@ -63,6 +63,7 @@ from linerr.propagate._kernels import (
     input_moments,
     propagate_covariance,
     propagate_responses,
+    readonly_contiguous,
 )
 
 __all__ = [
@@ -171,8 +172,8 @@ def _responses(
         model.Ma,
         model.dv_c,
         model.f_mean_c,
-        np.ascontiguousarray(rows),
-        np.ascontiguousarray(axes),
+        readonly_contiguous(rows),
+        readonly_contiguous(axes, np.intp),
         np.array([x == "gyro" for x in sensors], dtype=np.bool_),
         np.arange(R, dtype=np.intp),
         model.samples_per_step,
@@ -222,22 +223,27 @@ def quantization_response(
     return X[:, :, 0], Y[:, :, 0]
 
 
-def _mode_rows(pulses: FloatArray, N: int, n_modes: int) -> FloatArray:
-    """Per-sample increments (2 n_modes, N) of ``cos(2 pi n s_k)`` then ``sin(2 pi n s_k)``."""
-    s = np.asarray(pulses, dtype=float)[:N]
-    # harmonics by the angle-addition recurrence on the reduced phase: no trigonometry of the
-    # large accumulated phases (a loiter turns the z axis through 2e6 pulses)
-    theta = 2.0 * np.pi * (s - np.floor(s))
-    c1, s1 = np.cos(theta), np.sin(theta)
-    rows = np.empty((2 * n_modes, N))
-    c, sn = c1.copy(), s1.copy()
-    for k in range(n_modes):
-        if k:
-            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
-        rows[k, 1:] = np.diff(c)
-        rows[k, 0] = c[0] - 1.0  # s_{-1} = 0
-        rows[n_modes + k, 1:] = np.diff(sn)
-        rows[n_modes + k, 0] = sn[0]
+def _mode_rows(pulses: Sequence[FloatArray], N: int, n_modes: int) -> FloatArray:
+    """Per-sample increments (2 n_modes per source, N) of ``cos(2 pi n s_k)`` then
+    ``sin(2 pi n s_k)`` (``s_{-1} = 0``) for every source's accumulated pulses, one block of rows
+    per source, written in place."""
+    nm = int(n_modes)
+    rows = np.empty((2 * nm * len(pulses), N))
+    for i, p in enumerate(pulses):
+        s = np.asarray(p, dtype=float)[:N]
+        # harmonics by the angle-addition recurrence on the reduced phase: no trigonometry of
+        # the large accumulated phases (a loiter turns the z axis through 2e6 pulses)
+        theta = 2.0 * np.pi * (s - np.floor(s))
+        c1, s1 = np.cos(theta), np.sin(theta)
+        c, sn = c1.copy(), s1.copy()
+        block = rows[2 * nm * i : 2 * nm * (i + 1)]
+        for k in range(nm):
+            if k:
+                c, sn = c * c1 - sn * s1, sn * c1 + c * s1
+            np.subtract(c[1:], c[:-1], out=block[k, 1:])
+            block[k, 0] = c[0] - 1.0
+            np.subtract(sn[1:], sn[:-1], out=block[nm + k, 1:])
+            block[nm + k, 0] = sn[0]
     return rows
 
 
@@ -297,7 +303,7 @@ def quantization_covariances(
         return []
     N = model.n_samples
     nm = int(n_modes)
-    rows = np.concatenate([_mode_rows(pulses[i], N, nm) for i in range(n_src)])
+    rows = _mode_rows(pulses, N, nm)
     per = 2 * nm
     X0 = np.zeros((N_STATES, n_src * per))
     for i, x0 in enumerate(initial or ()):

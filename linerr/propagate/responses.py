@@ -26,7 +26,7 @@ from linerr.errormodel.layout import (
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
 from linerr.health import check_finite
-from linerr.propagate._kernels import input_moments, propagate_responses
+from linerr.propagate._kernels import input_moments, propagate_responses, readonly_contiguous
 from linerr.propagate.sources import SourceTable, init_tolerances_array, resolve_weights
 
 __all__ = ["HALVED_SUFFIX", "Responses", "build_source_table", "named_combination", "propagate"]
@@ -372,8 +372,8 @@ def propagate(
             model.Ma,
             model.dv_c,
             model.f_mean_c,
-            np.ascontiguousarray(inputs.per_unit[:, : model.n_samples]),
-            np.ascontiguousarray(inputs.axis, dtype=np.intp),
+            readonly_contiguous(inputs.per_unit[:, : model.n_samples]),
+            readonly_contiguous(inputs.axis, np.intp),
             np.array([s == "gyro" for s in inputs.sensor[:n_c]], dtype=np.bool_),
             col,
             model.samples_per_step,
