@@ -20,10 +20,16 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 def _quiet_shutdown() -> None:
-    """After Ctrl-C: no log lines or tracebacks from clusters and pools that are closing."""
+    """After Ctrl-C: no log lines or tracebacks from clusters and pools that are closing, and no
+    second interrupt while the interpreter joins their threads on the way out (it would print
+    an "Exception ignored in: <module 'threading'>" traceback after the one line)."""
+    import contextlib
     import logging
+    import signal
 
     logging.disable(logging.CRITICAL)
+    with contextlib.suppress(ValueError):  # not the main thread: nothing to protect
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class State:

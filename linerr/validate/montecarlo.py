@@ -63,6 +63,7 @@ its constants pass the NRMS bar at 4e-4).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -79,7 +80,9 @@ __all__ = [
     "MC_FAMILIES",
     "MC_OUTPUTS",
     "MC_TESTED_OUTPUTS",
+    "MIN_BOOTSTRAP_RUNS",
     "McOutput",
+    "chi2_score",
     "chi2_sigma_band",
     "compare_monte_carlo",
     "compare_paired_monte_carlo",
@@ -148,6 +151,12 @@ BOOTSTRAP_DRAWS = 2000
 of about 0.02 in ``c`` (``sqrt(0.01 * 0.99 / 2000)`` in probability, over the density of the
 maximum there)."""
 
+MIN_BOOTSTRAP_RUNS = 30
+"""Runs below which the variance's standard error cannot be estimated from the runs (at N = 2
+the two squared deviations are equal): the family is then tested with the exact pointwise
+chi-square score and a Bonferroni critical value over its tested times (valid for any
+correlation, conservative)."""
+
 BOOTSTRAP_SEED = 20131101
 """Seed of the bootstrap multipliers: a validation is reproducible to the bit."""
 
@@ -173,10 +182,12 @@ class McOutput:
         Inside the pointwise band over tested (NaN when nothing is tested); reported.
     n_tested : int
     statistic : ndarray (K+1,)
-        Studentized log-variance ratio ``z(t) = log(s^2 / sigma_lin^2) / relative_error``
-        (positive: the runs spread more than the model; NaN where not tested).
-    relative_error : ndarray (K+1,)
-        ``se(t) / s^2``: the relative standard error of the sample variance, from the runs.
+        ``z(t)``: the studentized log-variance ratio ``log(s^2 / sigma_lin^2) / (se / s^2)``, or
+        with fewer than :data:`MIN_BOOTSTRAP_RUNS` runs the exact chi-square score (positive:
+        the runs spread more than the model; NaN where not tested).
+    band_lo, band_hi : ndarray (K+1,)
+        The simultaneous band of ``sigma_lin / s`` at each tested time (NaN elsewhere): inside
+        it exactly when ``|z| <= c``.
     critical : float
         Simultaneous critical value ``c`` of the output's family.
     family : str
@@ -193,7 +204,8 @@ class McOutput:
     fraction_inside: float
     n_tested: int
     statistic: FloatArray
-    relative_error: FloatArray
+    band_lo: FloatArray
+    band_hi: FloatArray
     critical: float
     family: str
 
@@ -215,11 +227,9 @@ class McOutput:
         return self.n_tested > 0 and self.max_statistic <= self.critical
 
     def simultaneous_band(self) -> tuple[FloatArray, FloatArray]:
-        """The simultaneous band of ``sigma_lin / s`` at each tested time (NaN elsewhere):
-        ``|log(sigma_lin / s)| <= c * relative_error / 2``; a ratio inside it at every tested
-        time passes."""
-        half = np.where(self.tested, 0.5 * self.critical * self.relative_error, np.nan)
-        return np.exp(-half), np.exp(half)
+        """The simultaneous band of ``sigma_lin / s`` at each tested time (NaN elsewhere); a
+        ratio inside it at every tested time passes."""
+        return self.band_lo, self.band_hi
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (ratio statistics over the tested times)."""
@@ -227,7 +237,7 @@ class McOutput:
         return {
             "passed": bool(self.passed),
             "max_statistic": _finite_or_none(self.max_statistic),
-            "critical": float(self.critical),
+            "critical": _finite_or_none(self.critical),
             "family": self.family,
             "fraction_inside": None if self.n_tested == 0 else float(self.fraction_inside),
             "n_tested": int(self.n_tested),
@@ -311,6 +321,11 @@ def variance_statistic(
     """
     d = np.asarray(deviations, dtype=float)
     n = d.shape[0]
+    if n < MIN_BOOTSTRAP_RUNS:
+        raise LinerrError(
+            f"variance_statistic: {n} runs; the standard error of a variance needs at least "
+            f"{MIN_BOOTSTRAP_RUNS} (fewer: chi2_score)"
+        )
     y = (d - d.mean(axis=0)) ** 2
     var = y.sum(axis=0) / (n - 1)
     spread = y.std(axis=0, ddof=1)
@@ -322,6 +337,36 @@ def variance_statistic(
     yk = y[:, ok]
     columns = (yk - yk.mean(axis=0)) / (spread[ok] * np.sqrt(n - 1))
     return z, rel, columns
+
+
+def chi2_score(
+    deviations: FloatArray, model_sigma: FloatArray, tested: NDArray[np.bool_]
+) -> FloatArray:
+    """The exact pointwise chi-square score of the sample variance, as a standard normal score.
+
+    Parameters
+    ----------
+    deviations : ndarray, shape (N, K)
+        Each run's error (SI), N >= 2; centred here.
+    model_sigma : ndarray, shape (K,)
+        The model's one-sigma (SI).
+    tested : ndarray of bool, shape (K,)
+
+    Returns
+    -------
+    ndarray, shape (K,)
+        ``Phi^-1(F((N - 1) s^2 / sigma^2))`` with ``F`` the chi-square distribution of N - 1
+        degrees of freedom: standard normal at every time for Gaussian errors and the right
+        sigma, whatever N (NaN where not tested).
+    """
+    d = np.asarray(deviations, dtype=float)
+    dof = d.shape[0] - 1
+    u = d.var(axis=0, ddof=1) * dof / np.where(tested, np.asarray(model_sigma) ** 2, 1.0)
+    upper = u > dof
+    z = np.where(
+        upper, stats.norm.isf(stats.chi2.sf(u, dof)), stats.norm.ppf(stats.chi2.cdf(u, dof))
+    )
+    return np.where(tested, z, np.nan)
 
 
 def simultaneous_critical(
@@ -376,23 +421,32 @@ def _compare(
     where the model sigma is above the floor and the sample sigma positive."""
     n = next(iter(deviations.values())).shape[0]
     band = chi2_sigma_band(n, confidence)
+    small = n < MIN_BOOTSTRAP_RUNS
     parts: dict[str, tuple[Any, ...]] = {}
     for o in MC_OUTPUTS:
         d, sl = deviations[o], np.asarray(model_sigma[o], dtype=float)
         s = d.std(axis=0, ddof=1)
         tested = (time > 0) & (sl > floors[o]) & (s > 0)
-        z, rel, cols = variance_statistic(d, sl, tested)
+        if small:
+            z, rel, cols = chi2_score(d, sl, tested), None, None
+        else:
+            z, rel, cols = variance_statistic(d, sl, tested)
         tested = tested & np.isfinite(z)
         parts[o] = (s, sl, tested, z, rel, cols)
     out: dict[str, McOutput] = {}
     for family, members in MC_FAMILIES.items():
-        c = simultaneous_critical([parts[o][5] for o in members], confidence)
+        if small:  # Bonferroni over the family's tested times
+            k_all = sum(int(parts[o][2].sum()) for o in members)
+            c = float(stats.norm.isf((1.0 - confidence) / (2 * k_all))) if k_all else math.nan
+        else:
+            c = simultaneous_critical([parts[o][5] for o in members], confidence)
         for o in members:
             s, sl, tested, z, rel, _ = parts[o]
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = np.where(s > 0, sl / np.where(s > 0, s, 1.0), np.nan)
             inside = tested & (ratio >= band[0]) & (ratio <= band[1])
             k = int(tested.sum())
+            lo, hi = _simultaneous_band(tested, c, n, rel)
             out[o] = McOutput(
                 output=o,
                 time=time,
@@ -404,11 +458,29 @@ def _compare(
                 fraction_inside=float(inside.sum() / k) if k else float("nan"),
                 n_tested=k,
                 statistic=z,
-                relative_error=rel,
+                band_lo=lo,
+                band_hi=hi,
                 critical=c,
                 family=family,
             )
     return out
+
+
+def _simultaneous_band(
+    tested: NDArray[np.bool_], c: float, n: int, rel: FloatArray | None
+) -> tuple[FloatArray, FloatArray]:
+    """``sigma_lin / s`` at ``z = -+c``: ``exp(-+c rel / 2)`` (studentized), or from the
+    chi-square quantiles at ``Phi(+-c)`` (fewer than :data:`MIN_BOOTSTRAP_RUNS` runs)."""
+    nan = np.full(tested.shape, np.nan)
+    if not np.isfinite(c):
+        return nan, nan.copy()
+    if rel is not None:
+        half = np.where(tested, 0.5 * c * rel, np.nan)
+        return np.exp(-half), np.exp(half)
+    dof = n - 1
+    lo = math.sqrt(dof / stats.chi2.isf(stats.norm.sf(c), dof))
+    hi = math.sqrt(dof / stats.chi2.ppf(stats.norm.sf(c), dof))
+    return np.where(tested, lo, np.nan), np.where(tested, hi, np.nan)
 
 
 def compare_monte_carlo(

@@ -80,14 +80,17 @@ def _fig_mc(result: Any, out: Path) -> list[Path]:
 
     if not result.monte_carlo:
         return []
-    fig = Figure(figsize=(12, 8))
+    fig = Figure(figsize=(12, 9.5))
     axes = fig.subplots(3, 3, sharex=True)
     for ax, o in zip(axes.ravel(), MC_OUTPUTS, strict=True):
+        edges: list[float] = []
         for s in result.monte_carlo:
             m = s.outputs[o]
             r = np.where(m.tested, m.ratio, np.nan)
             (line,) = ax.plot(m.time / 60, r, lw=0.8, label=f"seed {s.seed}")
             lo_t, hi_t = m.simultaneous_band()
+            if m.n_tested:  # the band's extent, less its widest 2 % (the first seconds)
+                edges += [float(np.nanquantile(lo_t, 0.02)), float(np.nanquantile(hi_t, 0.98))]
             ax.plot(m.time / 60, lo_t, color=line.get_color(), lw=0.6, ls="--")
             ax.plot(m.time / 60, hi_t, color=line.get_color(), lw=0.6, ls="--")
         lo, hi = result.monte_carlo[0].outputs[o].band
@@ -99,19 +102,21 @@ def _fig_mc(result: Any, out: Path) -> list[Path]:
             default=float("nan"),
         )
         ax.set_title(
-            f"{o}: max |z| / c = {worst:.2f} (worst seed), "
-            f"{100 * result.mc_fraction(o):.1f} % inside",
+            f"{o}: max |z| / c = {worst:.2f} (worst seed)\n"
+            f"{100 * result.mc_fraction(o):.1f} % of times in the pointwise band",
             fontsize=9,
         )
-        ax.set_ylim(min(0.8, lo - 0.03), max(1.2, hi + 0.03))
-    axes[0, 0].legend(fontsize=7)
+        ax.set_ylim(min([0.8, lo - 0.03, *edges]) - 0.02, max([1.2, hi + 0.03, *edges]) + 0.02)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("time, min")
     fig.suptitle(
-        f"Linear sigma / Monte Carlo sample sigma, N = {result.mc_n_runs}; dashed: each seed's "
-        f"{100 * result.mc_confidence:g} % simultaneous band (the verdict), dotted: the "
+        f"Linear sigma / Monte Carlo sample sigma, N = {result.mc_n_runs}\ndashed: each seed's "
+        f"{100 * result.mc_confidence:g} % simultaneous band (the verdict); dotted: the "
         "pointwise chi-square band"
     )
+    fig.subplots_adjust(top=0.88, bottom=0.1, hspace=0.45, wspace=0.25)
     p = out / "figures" / "monte_carlo.png"
     _save(fig, p)
     return [p]
@@ -368,7 +373,7 @@ def _mc_cell(seed: dict[str, Any], output: str) -> str:
     z = seed["max_statistic"][output]
     c = seed["critical"][output]
     frac = seed["fraction_inside"][output]
-    if z is None:
+    if z is None or c is None:
         return "not tested"
     verdict = "" if z <= c else " **over**"
     return f"{z:.2f} / {c:.2f}{verdict} ({100 * (frac or 0):.1f} %)"

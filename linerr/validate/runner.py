@@ -294,7 +294,7 @@ class ValidationResult:
                             "max_statistic": {
                                 o: _finite(v.max_statistic) for o, v in s.outputs.items()
                             },
-                            "critical": {o: v.critical for o, v in s.outputs.items()},
+                            "critical": {o: _finite(v.critical) for o, v in s.outputs.items()},
                             "outputs": {o: v.summary() for o, v in s.outputs.items()},
                             "paired": None
                             if s.paired is None

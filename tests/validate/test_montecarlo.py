@@ -358,3 +358,53 @@ def test_constant_draws_replay_the_engine():
     W = constant_draws(ss, ["gyro.bias.x", "accel.bias.y"], 2, 3)
     d = make_draw(ss, mode="random", rng=np.random.default_rng(run_seed(2, 1)))
     assert W[1].tolist() == [d.value("gyro.bias.x"), d.value("accel.bias.y")]
+
+
+def test_chi2_score_is_standard_normal_for_few_runs():
+    """With 5 runs the score of the exact chi-square is standard normal (4,000 repetitions:
+    mean 0 +- 0.05, sd 1 +- 0.04); the studentized statistic refuses so few runs."""
+    from linerr.validate.montecarlo import chi2_score, variance_statistic
+
+    rng = np.random.default_rng(12)
+    x = rng.standard_normal((5, 4000)) * 3.0
+    z = chi2_score(x, np.full(4000, 3.0), np.ones(4000, dtype=bool))
+    assert abs(z.mean()) < 0.05
+    assert z.std() == pytest.approx(1.0, abs=0.04)
+    with pytest.raises(LinerrError, match="at least 30"):
+        variance_statistic(x, np.full(4000, 3.0), np.ones(4000, dtype=bool))
+
+
+def test_two_runs_are_tested_without_a_false_alarm():
+    """Two runs (a 60-s fuzz scenario's monte_carlo_runs = 2): the two squared deviations are
+    equal, so no standard error can be estimated from them; the family falls back to the exact
+    score with a Bonferroni critical value and a right model passes."""
+    from linerr.earth import THESIS_EARTH
+    from linerr.validate import compare_monte_carlo
+    from linerr.validate.montecarlo import MC_OUTPUTS
+
+    rng = np.random.default_rng(4)
+    k = 60
+    sig = 1e-3 * (1.0 + np.arange(k))
+    hist = {o: rng.standard_normal((2, k)) * sig for o in MC_OUTPUTS}
+    mc = SimpleNamespace(
+        histories=hist,
+        n_runs=2,
+        time_s=np.arange(k, dtype=float),
+        earth=THESIS_EARTH,
+        truth_lat=np.zeros(k),
+        truth_alt=np.zeros(k),
+    )
+    R = THESIS_EARTH.a
+    lin = dict.fromkeys(MC_OUTPUTS, sig)
+    lin.update(north=sig * R, east=sig * R, horizontal_position=np.sqrt(2) * sig * R)
+
+    class Cov:
+        def sigma(self):
+            return lin
+
+    out, _ = compare_monte_carlo(mc, Cov(), dict.fromkeys(MC_OUTPUTS, 0.0))
+    for o in MC_OUTPUTS:
+        assert out[o].passed, out[o].summary()
+        lo, hi = out[o].simultaneous_band()
+        r = out[o].ratio[out[o].tested]
+        assert np.all((lo[out[o].tested] <= r) & (r <= hi[out[o].tested]))
