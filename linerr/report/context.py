@@ -309,7 +309,10 @@ class Context:
         """One nonlinear run with the scenario's options, cached under ``key``.
 
         Random terms (random walk) use a generator seeded with the scenario seed, the same for
-        every run, so differences between runs come from the selected terms only.
+        every run, so differences between runs come from the selected terms only. The
+        scenario's alignment applies (a term's response after a stationary alignment includes
+        its alignment part, as the linear budget's does); its baro and gravity errors only
+        when given in ``kw`` (a term alone is that term alone).
 
         Parameters
         ----------
@@ -337,6 +340,8 @@ class Context:
             if isinstance(sensor_set, str) and sensor_set == "default"
             else sensor_set
         )
+        if "alignment" not in kw and self.scenario.alignment.mode != "truth":
+            kw["alignment"] = self.scenario.alignment
         res = simulate(
             self.trajectory if trajectory is None else trajectory,
             sset,

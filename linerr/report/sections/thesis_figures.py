@@ -20,7 +20,13 @@ from linerr.report.sections.common import (
     unit_map,
 )
 
-__all__ = ["term_series", "thesis_figures_section"]
+__all__ = [
+    "REFERENCE_TITLES",
+    "reference_term_groups",
+    "reference_term_series",
+    "term_series",
+    "thesis_figures_section",
+]
 
 
 def term_series(ctx: Context, group: str, kind: str) -> list[Series]:
@@ -78,6 +84,123 @@ def term_series(ctx: Context, group: str, kind: str) -> list[Series]:
     return series
 
 
+def reference_term_groups(ctx: Context) -> list[tuple[str, str]]:
+    """``(group, kind)`` of the scenario's reference errors: its ``[baro]`` terms (constant,
+    lag) and its ``[gravity]`` disturbance (Gauss-Markov), in source order.
+
+    Parameters
+    ----------
+    ctx : Context
+
+    Returns
+    -------
+    list of (str, str)
+    """
+    from linerr.baro import BARO_KINDS
+
+    out: list[tuple[str, str]] = []
+    baro = ctx.scenario.baro()
+    for name in () if baro is None else baro.tolerances:
+        out.append((name.rsplit(".", 1)[0], BARO_KINDS[name]))
+    gravity = ctx.scenario.gravity()
+    for name in () if gravity is None else gravity.active_sources:
+        group = name.rsplit(".", 1)[0]
+        if all(group != g for g, _ in out):
+            out.append((group, "gauss_markov"))
+    return out
+
+
+def reference_term_series(ctx: Context, group: str, kind: str) -> list[Series]:
+    """The lines of a baro or gravity term's figure: the term alone with ideal inertial sensors
+    (nonlinear; its linear response, or the linear one-sigma envelope of the gravity
+    disturbance with one realisation), and ideal sensors as the reference.
+
+    Parameters
+    ----------
+    ctx : Context
+    group : str
+        ``baro.bias``, ``baro.scale_factor``, ``baro.lag``, ``gravity.anomaly`` or
+        ``gravity.deflection``.
+    kind : str
+        ``constant``, ``lag`` or ``gauss_markov``.
+
+    Returns
+    -------
+    list of Series
+    """
+    from dataclasses import replace
+
+    b = ctx.budget
+    t = np.asarray(b.time)
+    title = REFERENCE_TITLES[group]
+    if group.startswith("baro."):
+        baro = ctx.scenario.baro()
+        alone = ctx.simulate(
+            f"only:{group}", sensor_set=None, baro=baro.subset([f"{group}.alt"], 1.0)
+        )
+    else:
+        g = ctx.scenario.gravity()
+        g = replace(g, deflection=0.0) if group == "gravity.anomaly" else replace(g, anomaly=0.0)
+        alone = ctx.simulate(f"only:{group}", sensor_set=None, gravity=g)
+    ts = np.asarray(alone.time_s)
+    series = [Series(f"{title} alone (nonlinear)", sim_to_report(alone), ts, NONLIN)]
+    if kind in ("constant", "lag"):
+        lin = linear_to_report(b.responses.combine(group))
+        series.append(Series(f"{title} alone (linear model)", lin, t, LIN))
+    else:
+        sig = linear_to_report(b.covariance.sigma(group))
+        series.insert(0, Series(f"{title}, linear one-sigma envelope", sig, t, SIGMA, band=True))
+    ideal = ctx.simulate("ideal", sensor_set=None)
+    series.append(
+        Series(
+            "ideal sensors: computational error (reference)",
+            sim_to_report(ideal),
+            ts,
+            IDEAL,
+            reference=True,
+        )
+    )
+    return series
+
+
+REFERENCE_TITLES = {
+    "baro.bias": "baro altimeter bias",
+    "baro.scale_factor": "baro altimeter scale factor",
+    "baro.lag": "baro altimeter lag",
+    "gravity.anomaly": "gravity anomaly",
+    "gravity.deflection": "deflection of the vertical",
+}
+"""Human names of the reference-error groups (figure titles and legends)."""
+
+
+def _reference_figure(ctx: Context, group: str, kind: str) -> Figure:
+    ctx.say(f"thesis figures: {group}")
+    series = reference_term_series(ctx, group, kind)
+    name = "term_" + group.replace(".", "_")
+    title = REFERENCE_TITLES[group]
+    png = ctx.render(
+        plot_error_grid,
+        name,
+        series,
+        unit_map(),
+        title=f"{title.capitalize()}: navigation errors",
+        segments=ctx.trajectory.segments,
+    )
+    ctx.keep(name, series)
+    return Figure(
+        png,
+        f"{title.capitalize()} alone, with ideal inertial sensors, on its own scale; ideal "
+        "sensors are drawn as the reference without setting the scale."
+        + (
+            " The disturbance is random: one realisation (fixed seed) against the linear "
+            "one-sigma envelope."
+            if kind == "gauss_markov"
+            else ""
+        ),
+        label=f"fig:{name}",
+    )
+
+
 def _term_figure(ctx: Context, group: str, kind: str) -> Figure:
     ctx.say(f"thesis figures: {group}")
     series = term_series(ctx, group, kind)
@@ -116,7 +239,9 @@ def thesis_figures_section(ctx: Context) -> Section:
     sec = Section("The thesis's figures, regenerated", "thesis-figures")
     sec.add(
         "Each figure switches one sensor term on alone (every axis of that term at its tolerance "
-        "and sign). Solid lines are the nonlinear simulator (navigation minus truth, so they "
+        "and sign), and after them each term of the scenario's baro reference and gravity "
+        "disturbance, with ideal inertial sensors; the navigator starts as the scenario says "
+        "(after its alignment, if it has one), in both branches. Solid lines are the nonlinear simulator (navigation minus truth, so they "
         "include the algorithm's own computational error); dashed lines are the linear error "
         "model's deterministic response (which excludes it). Random terms are shown as one "
         "realisation (fixed seed) against the linear one-sigma envelope. Each panel is scaled to "
@@ -126,4 +251,6 @@ def thesis_figures_section(ctx: Context) -> Section:
     )
     for group, kind in term_groups(ctx.sensor_set):
         sec.add(_term_figure(ctx, group, kind))
+    for group, kind in reference_term_groups(ctx):
+        sec.add(_reference_figure(ctx, group, kind))
     return sec
