@@ -117,13 +117,13 @@ def test_simultaneous_critical_bad_inputs():
     assert np.isnan(simultaneous_critical([np.zeros((10, 0))]))
 
 
-def test_compare_monte_carlo_synthetic():
+def _synthetic(n: int, k: int, seed: int) -> tuple[Any, Any]:
+    """A Monte Carlo of n runs of independent Gaussian errors of sigma 1e-3 (1 + t) on every
+    output (lat / lon in rad) on k times, and a covariance stand-in with that sigma."""
     from linerr.earth import THESIS_EARTH
-    from linerr.validate import compare_monte_carlo
     from linerr.validate.montecarlo import MC_OUTPUTS
 
-    rng = np.random.default_rng(2)
-    n, k = 400, 50
+    rng = np.random.default_rng(seed)
     t = np.arange(k, dtype=float)
     sig = 1e-3 * (1 + t)
     hist = {o: rng.standard_normal((n, k)) * sig for o in MC_OUTPUTS}
@@ -143,7 +143,16 @@ def test_compare_monte_carlo_synthetic():
         def sigma(self):
             return lin
 
-    out, hp = compare_monte_carlo(mc, Cov(), dict.fromkeys(MC_OUTPUTS, 0.0))
+    return mc, Cov()
+
+
+def test_compare_monte_carlo_synthetic():
+    from linerr.validate import compare_monte_carlo
+    from linerr.validate.montecarlo import MC_OUTPUTS
+
+    k = 50
+    mc, cov = _synthetic(400, k, 2)
+    out, hp = compare_monte_carlo(mc, cov, dict.fromkeys(MC_OUTPUTS, 0.0))
     for o in MC_OUTPUTS:
         assert out[o].n_tested == k - 1  # t = 0 excluded
         assert out[o].passed, out[o].summary()
@@ -378,31 +387,11 @@ def test_two_runs_are_tested_without_a_false_alarm():
     """Two runs (a 60-s fuzz scenario's monte_carlo_runs = 2): the two squared deviations are
     equal, so no standard error can be estimated from them; the family falls back to the exact
     score with a Bonferroni critical value and a right model passes."""
-    from linerr.earth import THESIS_EARTH
     from linerr.validate import compare_monte_carlo
     from linerr.validate.montecarlo import MC_OUTPUTS
 
-    rng = np.random.default_rng(4)
-    k = 60
-    sig = 1e-3 * (1.0 + np.arange(k))
-    hist = {o: rng.standard_normal((2, k)) * sig for o in MC_OUTPUTS}
-    mc = SimpleNamespace(
-        histories=hist,
-        n_runs=2,
-        time_s=np.arange(k, dtype=float),
-        earth=THESIS_EARTH,
-        truth_lat=np.zeros(k),
-        truth_alt=np.zeros(k),
-    )
-    R = THESIS_EARTH.a
-    lin = dict.fromkeys(MC_OUTPUTS, sig)
-    lin.update(north=sig * R, east=sig * R, horizontal_position=np.sqrt(2) * sig * R)
-
-    class Cov:
-        def sigma(self):
-            return lin
-
-    out, _ = compare_monte_carlo(mc, Cov(), dict.fromkeys(MC_OUTPUTS, 0.0))
+    mc, cov = _synthetic(2, 60, 4)
+    out, _ = compare_monte_carlo(mc, cov, dict.fromkeys(MC_OUTPUTS, 0.0))
     for o in MC_OUTPUTS:
         assert out[o].passed, out[o].summary()
         lo, hi = out[o].simultaneous_band()

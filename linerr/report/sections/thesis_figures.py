@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from linerr.report.context import Context, linear_to_report, sim_to_report
@@ -29,6 +31,51 @@ __all__ = [
 ]
 
 
+def _alone_series(ctx: Context, group: str, kind: str, title: str, alone: Any) -> list[Series]:
+    """The term alone: its nonlinear run, then its linear response (a deterministic term), or
+    first the linear one-sigma envelope (a random term)."""
+    b = ctx.budget
+    t = np.asarray(b.time)
+    ts = np.asarray(alone.time_s)
+    series = [Series(f"{title} alone (nonlinear)", sim_to_report(alone), ts, NONLIN)]
+    if kind in ("constant", "lag"):
+        lin = linear_to_report(b.responses.combine(group))
+        series.append(Series(f"{title} alone (linear model)", lin, t, LIN))
+    else:
+        sig = linear_to_report(b.covariance.sigma(group))
+        series.insert(0, Series(f"{title}, linear one-sigma envelope", sig, t, SIGMA, band=True))
+    return series
+
+
+def _ideal_reference(ctx: Context, ts: Any) -> Series:
+    """Ideal sensors: the algorithm's computational error, drawn as an off-scale reference."""
+    ideal = ctx.simulate("ideal", sensor_set=None)
+    return Series(
+        "ideal sensors: computational error (reference)",
+        sim_to_report(ideal),
+        ts,
+        IDEAL,
+        reference=True,
+    )
+
+
+def _grid_figure(
+    ctx: Context, group: str, series: list[Series], title: str, caption: str
+) -> Figure:
+    """Render one term's nine-panel figure (``term_<group>``) and keep its histories."""
+    name = "term_" + group.replace(".", "_")
+    png = ctx.render(
+        plot_error_grid,
+        name,
+        series,
+        unit_map(),
+        title=f"{title.capitalize()}: navigation errors",
+        segments=ctx.trajectory.segments,
+    )
+    ctx.keep(name, series)
+    return Figure(png, caption, label=f"fig:{name}")
+
+
 def term_series(ctx: Context, group: str, kind: str) -> list[Series]:
     """The lines of one term's figure: the term alone (nonlinear; linear response, or the
     linear one-sigma envelope of a random term), then the references drawn off-scale: all
@@ -46,19 +93,11 @@ def term_series(ctx: Context, group: str, kind: str) -> list[Series]:
     -------
     list of Series
     """
-    b = ctx.budget
-    t = np.asarray(b.time)
     sensor = group.split(".")[0]
     title = group_title(group)
     alone = ctx.simulate(f"only:{group}", only=group)
+    series = _alone_series(ctx, group, kind, title, alone)
     ts = np.asarray(alone.time_s)
-    series = [Series(f"{title} alone (nonlinear)", sim_to_report(alone), ts, NONLIN)]
-    if kind in ("constant", "lag"):
-        lin = linear_to_report(b.responses.combine(group))
-        series.append(Series(f"{title} alone (linear model)", lin, t, LIN))
-    else:
-        sig = linear_to_report(b.covariance.sigma(group))
-        series.insert(0, Series(f"{title}, linear one-sigma envelope", sig, t, SIGMA, band=True))
     det = deterministic_selection(ctx.sensor_set, sensor)
     if det:
         allr = ctx.simulate(f"det:{sensor}", only=det)
@@ -71,16 +110,7 @@ def term_series(ctx: Context, group: str, kind: str) -> list[Series]:
                 reference=True,
             )
         )
-    ideal = ctx.simulate("ideal", sensor_set=None)
-    series.append(
-        Series(
-            "ideal sensors: computational error (reference)",
-            sim_to_report(ideal),
-            ts,
-            IDEAL,
-            reference=True,
-        )
-    )
+    series.append(_ideal_reference(ctx, ts))
     return series
 
 
@@ -130,8 +160,6 @@ def reference_term_series(ctx: Context, group: str, kind: str) -> list[Series]:
     """
     from dataclasses import replace
 
-    b = ctx.budget
-    t = np.asarray(b.time)
     title = REFERENCE_TITLES[group]
     if group.startswith("baro."):
         baro = ctx.scenario.baro()
@@ -142,24 +170,9 @@ def reference_term_series(ctx: Context, group: str, kind: str) -> list[Series]:
         g = ctx.scenario.gravity()
         g = replace(g, deflection=0.0) if group == "gravity.anomaly" else replace(g, anomaly=0.0)
         alone = ctx.simulate(f"only:{group}", sensor_set=None, gravity=g)
+    series = _alone_series(ctx, group, kind, title, alone)
     ts = np.asarray(alone.time_s)
-    series = [Series(f"{title} alone (nonlinear)", sim_to_report(alone), ts, NONLIN)]
-    if kind in ("constant", "lag"):
-        lin = linear_to_report(b.responses.combine(group))
-        series.append(Series(f"{title} alone (linear model)", lin, t, LIN))
-    else:
-        sig = linear_to_report(b.covariance.sigma(group))
-        series.insert(0, Series(f"{title}, linear one-sigma envelope", sig, t, SIGMA, band=True))
-    ideal = ctx.simulate("ideal", sensor_set=None)
-    series.append(
-        Series(
-            "ideal sensors: computational error (reference)",
-            sim_to_report(ideal),
-            ts,
-            IDEAL,
-            reference=True,
-        )
-    )
+    series.append(_ideal_reference(ctx, ts))
     return series
 
 
@@ -175,52 +188,34 @@ REFERENCE_TITLES = {
 
 def _reference_figure(ctx: Context, group: str, kind: str) -> Figure:
     ctx.say(f"thesis figures: {group}")
-    series = reference_term_series(ctx, group, kind)
-    name = "term_" + group.replace(".", "_")
     title = REFERENCE_TITLES[group]
-    png = ctx.render(
-        plot_error_grid,
-        name,
-        series,
-        unit_map(),
-        title=f"{title.capitalize()}: navigation errors",
-        segments=ctx.trajectory.segments,
+    random = (
+        " The disturbance is random: one realisation (fixed seed) against the linear one-sigma "
+        "envelope."
+        if kind == "gauss_markov"
+        else ""
     )
-    ctx.keep(name, series)
-    return Figure(
-        png,
+    return _grid_figure(
+        ctx,
+        group,
+        reference_term_series(ctx, group, kind),
+        title,
         f"{title.capitalize()} alone, with ideal inertial sensors, on its own scale; ideal "
-        "sensors are drawn as the reference without setting the scale."
-        + (
-            " The disturbance is random: one realisation (fixed seed) against the linear "
-            "one-sigma envelope."
-            if kind == "gauss_markov"
-            else ""
-        ),
-        label=f"fig:{name}",
+        "sensors are drawn as the reference without setting the scale." + random,
     )
 
 
 def _term_figure(ctx: Context, group: str, kind: str) -> Figure:
     ctx.say(f"thesis figures: {group}")
-    series = term_series(ctx, group, kind)
-    name = "term_" + group.replace(".", "_")
     sensor = group.split(".")[0]
-    png = ctx.render(
-        plot_error_grid,
-        name,
-        series,
-        unit_map(),
-        title=f"{group_title(group).capitalize()}: navigation errors",
-        segments=ctx.trajectory.segments,
-    )
-    ctx.keep(name, series)
-    return Figure(
-        png,
+    return _grid_figure(
+        ctx,
+        group,
+        term_series(ctx, group, kind),
+        group_title(group),
         f"{group_title(group).capitalize()} alone, on its own scale; all constant "
         f"{sensor_title(sensor)} terms and ideal sensors are drawn as references without "
         "setting the scale (their peak is printed in each panel when they leave it).",
-        label=f"fig:{name}",
     )
 
 
@@ -241,8 +236,9 @@ def thesis_figures_section(ctx: Context) -> Section:
         "Each figure switches one sensor term on alone (every axis of that term at its tolerance "
         "and sign), and after them each term of the scenario's baro reference and gravity "
         "disturbance, with ideal inertial sensors; the navigator starts as the scenario says "
-        "(after its alignment, if it has one), in both branches. Solid lines are the nonlinear simulator (navigation minus truth, so they "
-        "include the algorithm's own computational error); dashed lines are the linear error "
+        "(after its alignment, if it has one), in both branches. Solid lines are the nonlinear "
+        "simulator (navigation minus truth, so they include the algorithm's own computational "
+        "error); dashed lines are the linear error "
         "model's deterministic response (which excludes it). Random terms are shown as one "
         "realisation (fixed seed) against the linear one-sigma envelope. Each panel is scaled to "
         "the term itself; the thesis's comparison curves (all constant terms of the sensor, "
