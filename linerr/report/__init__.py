@@ -192,23 +192,75 @@ def _prepare(ctx: Context) -> None:
     ctx.say(f"report: trajectory and budget done in {ctx.timings[-1][1]:.1f} s")
 
 
+def _build_one(ctx: Context, name: str) -> Section | None:
+    """Build one section (None when its condition does not hold); an optional section that
+    fails becomes a note saying why."""
+    builder, optional = next((b, o) for n, b, o in SECTION_BUILDERS if n == name)
+    if name in CONDITIONS and not CONDITIONS[name](ctx):
+        return None
+    ctx.say(f"section: {name}")
+    try:
+        return builder(ctx)
+    except Exception as exc:
+        if not optional:
+            raise
+        ctx.say(f"section {name} failed: {type(exc).__name__}: {exc}")
+        return _error_section(name, exc)
+
+
 def _build_sections(ctx: Context) -> list[Section]:
+    """Every section, in the report's order: with two or more workers, the
+    :data:`~linerr.report.concurrent.CONCURRENT_GROUPS` on the pool while this process builds
+    the others and draws the figures recorded so far (:mod:`linerr.report.concurrent`)."""
+    from linerr.report.concurrent import start_groups
+    from linerr.report.render import draw_one
+
+    names = [n for n, _, _ in SECTION_BUILDERS]
+    groups = start_groups(ctx, _build_one, set(names))
+    merged: dict[str, tuple[Section, float]] | None = None
     sections: list[Section] = []
-    for name, builder, optional in SECTION_BUILDERS:
-        if name in CONDITIONS and not CONDITIONS[name](ctx):
-            continue
-        t1 = _time.perf_counter()
-        ctx.say(f"section: {name}")
-        try:
-            sec = builder(ctx)
-        except Exception as exc:
-            if not optional:
-                raise
-            ctx.say(f"section {name} failed: {type(exc).__name__}: {exc}")
-            sec = _error_section(name, exc)
-        sections.append(sec)
-        ctx.timings.append((name, _time.perf_counter() - t1))
-        ctx.say(f"section {name}: {ctx.timings[-1][1]:.1f} s")
+    origin: dict[str, str] = {}  # top-level key of ctx.data -> the section that wrote it
+    drawn = 0
+    try:
+        for name in names:
+            if groups is not None and name in groups.names:
+                if merged is None:  # the first concurrent one: draw while waiting, then merge
+                    t_draw = _time.perf_counter()
+                    while groups.running() and drawn < len(ctx.figure_jobs):
+                        draw_one(ctx.figure_jobs[drawn], ctx.fig_dir, svg=ctx.svg)
+                        drawn += 1
+                    ctx.timings.append(("figures while waiting", _time.perf_counter() - t_draw))
+                    merged = groups.merge(ctx)
+                    origin.update(groups.origin)
+                    if "what-if page" in groups.steps_done:
+                        ctx.whatif_written = True
+                        ctx.timings.append(
+                            ("what-if page (concurrent)", groups.steps_done["what-if page"])
+                        )
+                if name in merged:
+                    sec, seconds = merged[name]
+                    sections.append(sec)
+                    ctx.timings.append((f"{name} (concurrent)", seconds))
+                    ctx.say(f"section {name}: {seconds:.1f} s (concurrent)")
+                continue
+            t1 = _time.perf_counter()
+            before = set(ctx.data)
+            sec = _build_one(ctx, name)
+            origin.update({k: name for k in ctx.data if k not in before})
+            if sec is None:
+                continue
+            sections.append(sec)
+            ctx.timings.append((name, _time.perf_counter() - t1))
+            ctx.say(f"section {name}: {ctx.timings[-1][1]:.1f} s")
+    except BaseException:
+        if groups is not None:
+            groups.stop()
+        raise
+    ctx.figure_jobs[:drawn] = []
+    if groups is not None:  # the numbers in the order the sections come in the report
+        rank = {n: k for k, n in enumerate(names)}
+        keys = sorted(ctx.data, key=lambda key: rank.get(origin.get(key, ""), len(rank)))
+        ctx.data = {key: ctx.data[key] for key in keys}
     return sections
 
 
@@ -282,7 +334,8 @@ def _write_outputs(ctx: Context, sections: list[Section]) -> None:
         write_table_csv(tb, ctx.data_dir)
     write_text(ctx.folder / "index.html", render_html(doc))
     ctx.say("report: what-if page and histories")
-    write_whatif(ctx, ctx.folder / "what-if.html")
+    if not ctx.whatif_written:
+        write_whatif(ctx, ctx.folder / "what-if.html")
     write_histories(ctx, ctx.data_dir / "histories.nc.gz")
     ctx.timings.append(("render HTML, what-if page, CSV, netCDF, JSON", _time.perf_counter() - t2))
     write_text(ctx.data_dir / "report.json", _report_json(ctx, tables, versions))

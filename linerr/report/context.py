@@ -198,6 +198,9 @@ class Context:
     second : Any
         An optional second scenario shown beside this one (the alignment hook,
         :mod:`linerr.report.sections.alignment`).
+    whatif_written : bool
+        ``what-if.html`` is already written (by a concurrent group,
+        :mod:`linerr.report.concurrent`).
     """
 
     scenario: Any
@@ -219,6 +222,7 @@ class Context:
     second: Any = None
     figure_jobs: list[Any] = field(default_factory=list)
     analytic: bool = False
+    whatif_written: bool = False
 
     @property
     def fig_dir(self) -> Path:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["FigureJob", "render_figures"]
+__all__ = ["FigureJob", "draw_one", "render_figures"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,24 @@ def _draw(shared: tuple[Path, bool], job: FigureJob) -> str:
     fig = fn(*job.args, **job.kwargs)
     save_figure(fig, folder, job.name, svg=svg, colors=job.colors or PNG_COLORS)
     return job.name
+
+
+def draw_one(job: FigureJob, folder: Path, *, svg: bool) -> str:
+    """Draw and save one job in the calling process.
+
+    Parameters
+    ----------
+    job : FigureJob
+    folder : Path
+    svg : bool
+        Also write the SVG.
+
+    Returns
+    -------
+    str
+        Its name.
+    """
+    return _draw((folder, svg), job)
 
 
 def render_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: int) -> list[str]:
