@@ -172,6 +172,12 @@ def maneuver_bands(segments: Sequence[Any]) -> list[tuple[float, float, str, str
 
 
 def _mark(ax: Any, bands: Sequence[tuple[float, float, str, str]], t_end_s: float) -> None:
+    """Shade the maneuvers on a time axis (minutes): one collection of full-height spans, a
+    fraction of the cost of one patch per band."""
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import to_rgba
+
+    polys, colors = [], []
     for t0, t1, color, _ in bands:
         if t0 > t_end_s:
             continue
@@ -180,7 +186,14 @@ def _mark(ax: Any, bands: Sequence[tuple[float, float, str, str]], t_end_s: floa
         mid = 0.5 * (t0 + t1)
         lo, hi = (mid - width / 2, mid + width / 2) if t1 - t0 < width else (t0, t1)
         alpha = 0.18 if t1 - t0 > t_end_s / 50.0 else 0.35  # narrow bands darker
-        ax.axvspan(lo / 60.0, hi / 60.0, color=color, alpha=alpha, lw=0, zorder=0)
+        x0, x1 = lo / 60.0, hi / 60.0
+        polys.append([(x0, 0.0), (x0, 1.0), (x1, 1.0), (x1, 0.0)])
+        colors.append(to_rgba(color, alpha))
+    if polys:
+        spans = PolyCollection(
+            polys, facecolors=colors, linewidths=0, zorder=0, transform=ax.get_xaxis_transform()
+        )
+        ax.add_collection(spans, autolim=False)
 
 
 def _band_handles(bands: Sequence[tuple[float, float, str, str]], t_end_s: float) -> list[Any]:

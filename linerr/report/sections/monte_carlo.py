@@ -16,11 +16,17 @@ __all__ = ["chi2_band", "monte_carlo_section", "run_monte_carlo"]
 
 
 def chi2_band(n: int, level: float = 0.95) -> tuple[float, float]:
-    """Two-sided ``level`` band of ``s / sigma`` for the sample sigma of ``n`` Gaussian draws."""
-    from scipy import stats
+    """Two-sided ``level`` band of ``s / sigma`` for the sample sigma of ``n`` Gaussian draws.
 
-    lo = float(np.sqrt(stats.chi2.ppf((1 - level) / 2, n - 1) / (n - 1)))
-    hi = float(np.sqrt(stats.chi2.ppf((1 + level) / 2, n - 1) / (n - 1)))
+    The chi-square quantile with ``k`` degrees of freedom is ``2 * gammaincinv(k / 2, q)``
+    (what ``scipy.stats.chi2.ppf`` evaluates, bit for bit), taken from :mod:`scipy.special`:
+    importing :mod:`scipy.stats` costs about a second on the report's critical path.
+    """
+    from scipy.special import gammaincinv
+
+    k = n - 1
+    lo = float(np.sqrt(2.0 * gammaincinv(k / 2.0, (1 - level) / 2) / k))
+    hi = float(np.sqrt(2.0 * gammaincinv(k / 2.0, (1 + level) / 2) / k))
     return lo, hi
 
 
