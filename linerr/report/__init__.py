@@ -221,13 +221,15 @@ def _build_sections(ctx: Context) -> list[Section]:
     sections: list[Section] = []
     origin: dict[str, str] = {}  # top-level key of ctx.data -> the section that wrote it
     drawn = 0
+    recycled: dict[int, Any] = {}
     try:
         for name in names:
             if groups is not None and name in groups.names:
                 if merged is None:  # the first concurrent one: draw while waiting, then merge
                     t_draw = _time.perf_counter()
                     while groups.running() and drawn < len(ctx.figure_jobs):
-                        draw_one(ctx.figure_jobs[drawn], ctx.fig_dir, svg=ctx.svg)
+                        job = ctx.figure_jobs[drawn]
+                        draw_one(job, ctx.fig_dir, svg=ctx.svg, recycled=recycled)
                         drawn += 1
                     ctx.timings.append(("figures while waiting", _time.perf_counter() - t_draw))
                     merged = groups.merge(ctx)

@@ -300,8 +300,9 @@ def plot_error_grid(
     bounds : mapping of output to (time_s, bound), optional
         Spec limits drawn as +-bound (red dotted).
     fig : matplotlib.figure.Figure, optional
-        An empty figure to draw into; default a new standalone one, 13 in wide and 2.9 in per row
-        of panels plus 1.3 in for the title and legend.
+        An empty figure to draw into, or one this function drew before with as many panels (its
+        panels are emptied and reused: cheaper than new ones); default a new standalone one,
+        13 in wide and 2.9 in per row of panels plus 1.3 in for the title and legend.
     path : str or Path, optional
         Also save the figure there (150 dpi; the suffix picks the format).
 
@@ -313,13 +314,39 @@ def plot_error_grid(
     ncol = 3 if n >= 3 else n
     nrow = int(np.ceil(n / ncol))
     with _style():
-        fig = _new_figure(fig, (13, 2.9 * nrow + 1.3))
-        axes = fig.subplots(nrow, ncol, squeeze=False)
+        axes = _reused_panels(fig, nrow, ncol) if fig is not None else None
+        if axes is None:
+            fig = _new_figure(fig, (13, 2.9 * nrow + 1.3))
+            axes = fig.subplots(nrow, ncol, squeeze=False)
         for row in axes:
             for ax in row:
                 _grid(ax)
         _draw_error_grid(axes, series, units, title, segments, outputs, bounds)
-    return _save_to(fig, path)
+    return _save_to(axes[0][0].figure, path)
+
+
+def _reused_panels(fig: Figure, nrow: int, ncol: int) -> Any:
+    """The panels of a figure :func:`plot_error_grid` drew before, emptied for the next one
+    (None when ``fig`` holds no such grid): their axes, ticks and labels are kept, which saves
+    about a quarter of a grid figure's drawing; everything drawn (lines, bands, notes, the
+    legend) is removed, the colour cycle, data limits and autoscaling reset."""
+    axes = list(fig.axes)
+    if not axes or len(axes) != nrow * ncol:
+        return None
+    spec = axes[0].get_subplotspec()
+    if spec is None or spec.get_gridspec().get_geometry() != (nrow, ncol):
+        return None
+    for legend in list(fig.legends):
+        legend.remove()
+    for ax in axes:
+        for art in [*ax.lines, *ax.collections, *ax.patches, *ax.texts]:
+            art.remove()
+        ax.set_prop_cycle(None)
+        ax.relim()
+        ax.set_autoscale_on(True)
+        ax.set_visible(True)
+        ax.set_xlabel("")
+    return np.asarray(axes, dtype=object).reshape(nrow, ncol)
 
 
 def fixed_layout(

@@ -38,18 +38,31 @@ class FigureJob:
         return cls(fn.__module__, fn.__name__, name, tuple(args), dict(kwargs), colors)
 
 
-def _draw(shared: tuple[Path, bool], job: FigureJob) -> str:
-    """Draw and save one job (in a pool worker, or in the calling process)."""
-    from linerr.report.figures import PNG_COLORS, save_figure
+Recycled = dict[int, Any]
+"""Per process: panel count -> the last error-grid figure drawn there, which the next one with
+as many panels reuses (:func:`linerr.report.figures.plot_error_grid`: a quarter less
+drawing, the same pixels)."""
 
-    folder, svg = shared
+
+def _draw(shared: tuple[Path, bool, Recycled], job: FigureJob) -> str:
+    """Draw and save one job (in a pool worker, or in the calling process)."""
+    from linerr.report.figures import GRID_OUTPUTS, PNG_COLORS, plot_error_grid, save_figure
+
+    folder, svg, recycled = shared
     fn = getattr(importlib.import_module(job.module), job.function)
-    fig = fn(*job.args, **job.kwargs)
+    kwargs = dict(job.kwargs)
+    key = None
+    if fn is plot_error_grid and kwargs.get("fig") is None:
+        key = len(kwargs.get("outputs", GRID_OUTPUTS))
+        kwargs["fig"] = recycled.get(key)
+    fig = fn(*job.args, **kwargs)
     save_figure(fig, folder, job.name, svg=svg, colors=job.colors or PNG_COLORS)
+    if key is not None:
+        recycled[key] = fig
     return job.name
 
 
-def draw_one(job: FigureJob, folder: Path, *, svg: bool) -> str:
+def draw_one(job: FigureJob, folder: Path, *, svg: bool, recycled: Recycled | None = None) -> str:
     """Draw and save one job in the calling process.
 
     Parameters
@@ -58,13 +71,15 @@ def draw_one(job: FigureJob, folder: Path, *, svg: bool) -> str:
     folder : Path
     svg : bool
         Also write the SVG.
+    recycled : dict, optional
+        Figures to reuse, kept across calls by the caller (:data:`Recycled`).
 
     Returns
     -------
     str
         Its name.
     """
-    return _draw((folder, svg), job)
+    return _draw((folder, svg, {} if recycled is None else recycled), job)
 
 
 def render_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: int) -> list[str]:
@@ -83,8 +98,9 @@ def render_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: i
     list of str
         The names drawn, in completion order.
     """
+    recycled: Recycled = {}  # each pool worker has its own copy
     if workers <= 1 or len(jobs) <= 1:
-        return [_draw((folder, svg), job) for job in jobs]
+        return [_draw((folder, svg, recycled), job) for job in jobs]
     from linerr.pool import pool_map
 
-    return [name for _, name in pool_map(_draw, (folder, svg), jobs, workers)]
+    return [name for _, name in pool_map(_draw, (folder, svg, recycled), jobs, workers)]
