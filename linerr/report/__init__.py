@@ -319,14 +319,34 @@ def _report_json(ctx: Context, tables: list[Table], versions: dict[str, str]) ->
 
 
 def _write_outputs(ctx: Context, sections: list[Section]) -> None:
+    from linerr.report.render import render_figures, start_figures
+
+    t_fig = _time.perf_counter()
+    ctx.say(f"report: drawing {len(ctx.figure_jobs)} figures on {ctx.workers} processes")
+    # on two or more workers the figures are drawn while this process writes the pages
+    drawing = start_figures(ctx.figure_jobs, ctx.fig_dir, svg=ctx.svg, workers=ctx.workers)
+    try:
+        if drawing is None:
+            render_figures(ctx.figure_jobs, ctx.fig_dir, svg=ctx.svg, workers=ctx.workers)
+            ctx.timings.append(("figures", _time.perf_counter() - t_fig))
+        tables, versions = _write_pages(ctx, sections)
+        if drawing is not None:
+            drawing.join()
+            ctx.timings.append(("figures (while writing)", _time.perf_counter() - t_fig))
+    except BaseException:
+        if drawing is not None:
+            drawing.stop()
+        raise
+    write_text(ctx.data_dir / "report.json", _report_json(ctx, tables, versions))
+
+
+def _write_pages(ctx: Context, sections: list[Section]) -> tuple[list[Table], dict[str, str]]:
+    """index.html (with the provenance section, appended to ``sections``), one CSV per table,
+    what-if.html (unless a worker wrote it) and the histories; returns the tables and the
+    versions for report.json."""
     from linerr.report.histories import write_histories
-    from linerr.report.render import render_figures
     from linerr.report.whatif import write_whatif
 
-    t2 = _time.perf_counter()
-    ctx.say(f"report: drawing {len(ctx.figure_jobs)} figures on {ctx.workers} processes")
-    render_figures(ctx.figure_jobs, ctx.fig_dir, svg=ctx.svg, workers=ctx.workers)
-    ctx.timings.append(("figures", _time.perf_counter() - t2))
     t2 = _time.perf_counter()
     versions = _versions()
     sections.append(_provenance_section(ctx, versions))
@@ -340,7 +360,7 @@ def _write_outputs(ctx: Context, sections: list[Section]) -> None:
         write_whatif(ctx, ctx.folder / "what-if.html")
     write_histories(ctx, ctx.data_dir / "histories.nc.gz")
     ctx.timings.append(("render HTML, what-if page, CSV, netCDF, JSON", _time.perf_counter() - t2))
-    write_text(ctx.data_dir / "report.json", _report_json(ctx, tables, versions))
+    return tables, versions
 
 
 def write_report(

@@ -32,6 +32,7 @@ from linerr.report.document import Section
 __all__ = [
     "CONCURRENT_GROUPS",
     "WHATIF_STEP",
+    "Background",
     "GroupResult",
     "Groups",
     "merge_data",
@@ -139,27 +140,36 @@ def merge_data(into: dict[str, Any], new: dict[str, Any]) -> None:
             into[key] = value
 
 
-class Groups:
-    """The running groups: :meth:`running`, :meth:`merge`, :meth:`stop`."""
+class Background:
+    """``pool_map(fn, shared, tasks, workers)`` collected by a helper thread, so the caller goes
+    on with other work; it returns once every worker exists (the pool forks in the helper
+    thread, and this process forks nothing while it is busy).
 
-    def __init__(self, ctx: Context, build_one: BuildOne, groups: list[tuple[str, ...]]) -> None:
-        self.names = [n for g in groups for n in g]
-        #: The non-section steps the workers did (name -> s), e.g. :data:`WHATIF_STEP`.
-        self.steps_done: dict[str, float] = {}
-        #: Top-level key of ``ctx.data`` -> the section that wrote it first.
-        self.origin: dict[str, str] = {}
-        self._groups = groups
-        self._results: dict[int, GroupResult] = {}
+    Parameters
+    ----------
+    fn, shared, tasks, workers
+        As in :func:`linerr.pool.pool_map`.
+    name : str
+        The helper thread's name.
+    """
+
+    def __init__(
+        self,
+        fn: Callable[[Any, Any], Any],
+        shared: Any,
+        tasks: list[Any],
+        workers: int,
+        name: str,
+    ) -> None:
+        self.results: dict[int, Any] = {}
         self._error: BaseException | None = None
         self._stopping = threading.Event()
         before = {p.pid for p in mp.active_children()}
         self._thread = threading.Thread(
-            target=self._collect, args=(ctx, build_one), name="linerr-report-groups", daemon=True
+            target=self._collect, args=(fn, shared, tasks, workers), name=name, daemon=True
         )
         self._thread.start()
-        # the pool forks in the helper thread: wait until every worker exists, so this
-        # process forks nothing while it goes on with other work
-        want = min(len(groups), max(int(ctx.workers), 1))
+        want = min(len(tasks), max(int(workers), 1))
         t_end = _time.perf_counter() + _FORK_WAIT_S
         self._pids: set[int] = set()
         while self._thread.is_alive() and _time.perf_counter() < t_end:
@@ -168,21 +178,69 @@ class Groups:
                 break
             _time.sleep(_POLL_S)
 
-    def _collect(self, ctx: Context, build_one: BuildOne) -> None:
+    def _collect(
+        self, fn: Callable[[Any, Any], Any], shared: Any, tasks: list[Any], workers: int
+    ) -> None:
         from linerr.pool import pool_map
 
         try:
-            for pos, res in pool_map(_run_group, (ctx, build_one), self._groups, ctx.workers):
-                self._results[pos] = res
+            for pos, res in pool_map(fn, shared, tasks, workers):
+                self.results[pos] = res
                 if self._stopping.is_set():
                     break
-        except BaseException as exc:  # re-raised by merge() in the calling thread
+        except BaseException as exc:  # re-raised by join() in the calling thread
             if not self._stopping.is_set():
                 self._error = exc
 
     def running(self) -> bool:
-        """Whether a worker is still building."""
+        """Whether a worker is still busy."""
         return self._thread.is_alive()
+
+    def join(self) -> dict[int, Any]:
+        """Wait for every task.
+
+        Returns
+        -------
+        dict
+            Task position -> result.
+
+        Raises
+        ------
+        Exception
+            What a task raised.
+        """
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self.results
+
+    def stop(self) -> None:
+        """End the workers now (the build failed or was interrupted) and wait for the thread."""
+        self._stopping.set()
+        for proc in mp.active_children():
+            if proc.pid in self._pids:
+                proc.terminate()
+        self._thread.join(timeout=5.0)
+
+
+class Groups:
+    """The running groups (:class:`Background` tasks): :meth:`running`, :meth:`merge`,
+    :meth:`stop`."""
+
+    def __init__(self, ctx: Context, build_one: BuildOne, groups: list[tuple[str, ...]]) -> None:
+        self.names = [n for g in groups for n in g]
+        #: The non-section steps the workers did (name -> s), e.g. :data:`WHATIF_STEP`.
+        self.steps_done: dict[str, float] = {}
+        #: Top-level key of ``ctx.data`` -> the section that wrote it first.
+        self.origin: dict[str, str] = {}
+        self._groups = groups
+        self._bg = Background(
+            _run_group, (ctx, build_one), groups, ctx.workers, "linerr-report-groups"
+        )
+
+    def running(self) -> bool:
+        """Whether a worker is still building."""
+        return self._bg.running()
 
     def merge(self, ctx: Context) -> dict[str, tuple[Section, float]]:
         """Wait for every group and fold its changes into ``ctx``, group by group.
@@ -197,12 +255,10 @@ class Groups:
         Exception
             What a worker raised (a required section's failure).
         """
-        self._thread.join()
-        if self._error is not None:
-            raise self._error
+        results = self._bg.join()
         out: dict[str, tuple[Section, float]] = {}
         for pos in range(len(self._groups)):
-            res = self._results[pos]
+            res = results[pos]
             for line in res.messages:
                 if ctx.progress is not None:
                     ctx.progress(line)
@@ -216,12 +272,8 @@ class Groups:
         return out
 
     def stop(self) -> None:
-        """End the workers now (the build failed or was interrupted) and wait for the thread."""
-        self._stopping.set()
-        for proc in mp.active_children():
-            if proc.pid in self._pids:
-                proc.terminate()
-        self._thread.join(timeout=5.0)
+        """End the workers now (the build failed or was interrupted)."""
+        self._bg.stop()
 
 
 def start_groups(ctx: Context, build_one: BuildOne, names: set[str]) -> Groups | None:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["FigureJob", "draw_one", "render_figures"]
+__all__ = ["FigureJob", "draw_one", "render_figures", "start_figures"]
 
 
 @dataclass(frozen=True)
@@ -104,3 +104,28 @@ def render_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: i
     from linerr.pool import pool_map
 
     return [name for _, name in pool_map(_draw, (folder, svg, recycled), jobs, workers)]
+
+
+def start_figures(jobs: list[FigureJob], folder: Path, *, svg: bool, workers: int) -> Any:
+    """Start drawing every job on ``workers`` processes and return at once (the caller writes
+    the pages meanwhile); None when there is nothing to draw concurrently (one worker, at most
+    one job: draw them with :func:`render_figures`).
+
+    Parameters
+    ----------
+    jobs : list of FigureJob
+    folder : Path
+    svg : bool
+    workers : int
+
+    Returns
+    -------
+    linerr.report.concurrent.Background or None
+        ``join()`` waits for the figures (and re-raises a failure).
+    """
+    if workers <= 1 or len(jobs) <= 1:
+        return None
+    from linerr.report.concurrent import Background
+
+    recycled: Recycled = {}
+    return Background(_draw, (folder, svg, recycled), jobs, workers, "linerr-report-figures")
