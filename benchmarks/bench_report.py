@@ -1,20 +1,22 @@
 """Benchmarks of ``linerr report`` on the bundled thesis scenario: time and size.
 
 ``report_cli_process`` runs the whole command as a process (imports, trajectory, budget, every
-section, the 200-run Monte Carlo on 2 workers, the allocation with its Monte Carlo check,
-figures, HTML, the what-if page, the netCDF histories), beside the harness's in-process
-baseline; its CPU time includes the Monte Carlo workers (the harness counts the children it
-waited for). After each run it records the sizes the issue bounds (index.html <= 2 MB, the
-folder <= 10 MB) and prints them. ``whatif_recompute_in_browser`` opens what-if.html in headless
-Chromium (Debian's chromium and chromium-driver, through selenium), drags a slider over its range
+section, the 200-run Monte Carlo, the allocation with its Monte Carlo check, figures, HTML, the
+what-if page, the netCDF histories), beside the harness's in-process baseline, three timed
+calls (the median of three on a noisy machine); its CPU time includes the pool workers (the
+concurrent section groups of :mod:`linerr.report.concurrent` and the figure workers; the
+harness counts the children it waited for). After each run it records the sizes the issue
+bounds (index.html <= 2 MB, the folder <= 10 MB) and prints them.
+``whatif_recompute_in_browser`` opens what-if.html in headless Chromium (Debian's chromium and
+chromium-driver, through selenium), drags a slider over its range
 (25 moves, each waited for until drawn) and records the page's own timing of each move from the
 input event to the figure drawn (superposition and margins, then plotly's redraw): median and
 largest, target < 50 ms; ``whatif_slider_redraw`` is the harness's row of the same: one move,
 timed by the harness from the call to the figure drawn (a WebDriver round trip included).
 Skipped where no browser is installed.
 
-Run ``python benchmarks/run.py report --repeat 1`` (the harness), or this file for the figures
-alone.
+Run ``python benchmarks/run.py report_cli`` (the harness; ``report`` also runs the browser
+rows), or this file for the figures alone.
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ def report_cli_process() -> None:
     print("  sizes: " + ", ".join(f"{k} {v:.2f}" for k, v in SIZES.items()))
 
 
-report_cli_process.repeat = 1  # type: ignore[attr-defined]
+report_cli_process.repeat = 3  # type: ignore[attr-defined]  # the median of three: a noisy machine
 report_cli_process.warmup = 0  # type: ignore[attr-defined]
 
 
