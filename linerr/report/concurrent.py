@@ -9,12 +9,14 @@ each group of :data:`CONCURRENT_GROUPS` to one worker of :func:`linerr.pool.pool
 each worker starts from this process's state and builds its sections in their usual order,
 with one process each, so every number is the same as in one process), and returns at once;
 this process meanwhile builds the other sections and, while it waits, draws the figures
-recorded so far. :meth:`Groups.merge` then folds each worker's sections, cached runs, numbers,
-histories and figure jobs back into the context in the report's order, so the report (and its
-JSON, key order included) is what the serial build writes.
+recorded so far. :meth:`Groups.merge` then folds each worker's sections, numbers, histories,
+figure jobs and progress lines back into the context in the report's order, so the report (and
+its JSON, key order included) is what the serial build writes; a worker's cached runs stay
+there (they do not pickle), so every section that reads them is in its group.
 
 The pool is forked from a helper thread that only collects results; this process waits until
-every worker exists before it goes on, so no fork happens while it is busy.
+every worker exists before it goes on, so no fork happens while it is busy. Where processes
+cannot be forked the report is built serially (the context does not pickle).
 """
 
 from __future__ import annotations
@@ -292,8 +294,9 @@ def start_groups(ctx: Context, build_one: BuildOne, names: set[str]) -> Groups |
     Returns
     -------
     Groups or None
+        None also where processes cannot be forked (the context is not picklable).
     """
-    if ctx.workers < 2:
+    if ctx.workers < 2 or "fork" not in mp.get_all_start_methods():
         return None
     names = set(names) | {WHATIF_STEP}
     groups = [g for g in (tuple(n for n in grp if n in names) for grp in CONCURRENT_GROUPS) if g]
