@@ -247,11 +247,11 @@ def _build_sections(ctx: Context) -> list[Section]:
                 continue
             t1 = _time.perf_counter()
             before = set(ctx.data)
-            sec = _build_one(ctx, name)
+            built = _build_one(ctx, name)
             origin.update({k: name for k in ctx.data if k not in before})
-            if sec is None:
+            if built is None:
                 continue
-            sections.append(sec)
+            sections.append(built)
             ctx.timings.append((name, _time.perf_counter() - t1))
             ctx.say(f"section {name}: {ctx.timings[-1][1]:.1f} s")
     except BaseException:

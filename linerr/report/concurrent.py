@@ -175,7 +175,7 @@ class Background:
         t_end = _time.perf_counter() + _FORK_WAIT_S
         self._pids: set[int] = set()
         while self._thread.is_alive() and _time.perf_counter() < t_end:
-            self._pids = {p.pid for p in mp.active_children()} - before  # type: ignore[misc]
+            self._pids = {int(p.pid) for p in mp.active_children() if p.pid is not None} - before
             if len(self._pids) >= want:
                 break
             _time.sleep(_POLL_S)
