@@ -35,6 +35,7 @@ ROWS: tuple[tuple[str, str], ...] = (
         "trajectory, 30 min, control channels already built in the process",
     ),
     ("budget_30min", "full linear budget (every source + covariance), 30 min"),
+    ("quantization_covariances_30min", "the budget's random-start quantizer covariances"),
     ("budget_84min", "full linear budget, 84 min"),
     ("simulate_30min_thesis", "one nonlinear 30-min run, every sensor term"),
     ("simulate_30min_thesis_ideal", "one nonlinear 30-min run, ideal sensors"),
@@ -45,6 +46,7 @@ ROWS: tuple[tuple[str, str], ...] = (
     ("station_sweep_5_stations", "structural location sweep, 5 stations"),
     ("allocate_build_solve_worst_case", "thesis allocation build + solve (worst case)"),
     ("allocate_resolve_worst_case", "allocation re-solve for new limits (worst case)"),
+    ("report_cli_process", "`linerr report`, whole process (median of three)"),
     ("peer_pyins_strapdown_30min", "peer: python-ins strapdown integrator, same increments"),
     (
         "peer_pyins_feedforward_covariance_30min",
