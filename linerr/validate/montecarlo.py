@@ -14,10 +14,10 @@ correlated over 20 nmi) moves the sample sigma over a large part of the profile 
 relative sampling error ``~ 1/sqrt(2N)``; a fast one decorrelates in seconds. No fixed rule on the
 fraction of times inside a pointwise band has a known false-alarm rate over that range: the
 rule once used here (at least 95 % of times inside) failed the gravity disturbance alone, a model
-that matches, on two seeds of two (pitch 88 %, v_up 91 %, v_north 95 %), and ``thesis-aligned`` on
-two of three. The verdict is instead a simultaneous band over every time and every output of a
-family (:data:`MC_BAR_OUTPUTS`, position and velocity; the attitude outputs form their own,
-reported), at ``confidence`` for the whole family:
+that matches, on two seeds of two (``python validation/fraction_rule.py``: seed 1 v_north 94.6 %,
+lat 87.2 %; seed 2 pitch 88.4 %, v_up 90.5 %). The verdict is instead a simultaneous band over
+every time and every output of a family (:data:`MC_BAR_OUTPUTS`, position and velocity; the
+attitude outputs form their own, reported), at ``confidence`` for the whole family:
 
 * at each tested time the studentized log-variance ratio
   ``z(t) = (log s^2 - log sigma_lin^2) / (se(t) / s^2)``, with ``se(t)`` the standard error of the

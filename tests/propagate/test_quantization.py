@@ -153,8 +153,8 @@ def test_aligned_quantization_monte_carlo(thesis_scenario: Any) -> None:
     of the mission, one sensor stream (remainders carried): 400 runs against the covariance with
     the alignment's share of each quantizer in the flight's modes, the simultaneous 99 % test.
     The window pulses are known exactly here (no other source), the case where the shared phase
-    matters most: modelling the alignment's quantization as an independent w^2/12 put yaw 10 to
-    160 times too high."""
+    matters most: modelling the alignment's quantization as an independent w^2/12 (commit 0d953b7)
+    put yaw 10 to 160 times too high."""
     from linerr.alignment import Alignment
     from linerr.nav import monte_carlo
     from linerr.propagate import error_budget
