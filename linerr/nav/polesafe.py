@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from linerr.earth import EarthModel
 from linerr.frames import C_e_n
 
-__all__ = ["ground_position_error", "wander_frame_error"]
+__all__ = ["ground_position_error", "ground_position_error_from_ecef", "wander_frame_error"]
 
 FloatArray = NDArray[np.float64]
 
@@ -51,9 +51,40 @@ def ground_position_error(
     north, east : ndarray, shape (n,)
         ``C_n_e(true) (r_nav - r_true)`` components along the truth's north and east axes, m.
     """
-    r_nav = np.asarray(earth.geodetic_to_ecef(nav_lat, nav_lon, nav_alt), dtype=float)
     r_true = np.asarray(earth.geodetic_to_ecef(true_lat, true_lon, true_alt), dtype=float)
-    d_n = np.einsum("nji,nj->ni", np.asarray(C_e_n(true_lat, true_lon)), r_nav - r_true)
+    C_true = np.asarray(C_e_n(true_lat, true_lon), dtype=float)
+    return ground_position_error_from_ecef(earth, nav_lat, nav_lon, nav_alt, r_true, C_true)
+
+
+def ground_position_error_from_ecef(
+    earth: EarthModel,
+    nav_lat: FloatArray,
+    nav_lon: FloatArray,
+    nav_alt: FloatArray,
+    true_ecef: FloatArray,
+    true_C_e_n: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`ground_position_error` with the truth's ECEF position and NED axes given.
+
+    For many runs along one truth (:class:`linerr.nav.truth.TruthSamples`).
+
+    Parameters
+    ----------
+    earth : EarthModel
+    nav_lat, nav_lon, nav_alt : ndarray, shape (n,)
+        Navigator latitude (rad), longitude (rad) and altitude (m).
+    true_ecef : ndarray, shape (n, 3)
+        Truth ECEF position, m.
+    true_C_e_n : ndarray, shape (n, 3, 3)
+        Truth NED-to-ECEF direction-cosine matrices.
+
+    Returns
+    -------
+    north, east : ndarray, shape (n,)
+        As :func:`ground_position_error`, m.
+    """
+    r_nav = np.asarray(earth.geodetic_to_ecef(nav_lat, nav_lon, nav_alt), dtype=float)
+    d_n = np.einsum("nji,nj->ni", true_C_e_n, r_nav - true_ecef)
     return np.asarray(d_n[:, 0]), np.asarray(d_n[:, 1])
 
 

@@ -9,8 +9,10 @@ This module shares no code with the linear error model (``linerr.errormodel``,
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -18,8 +20,6 @@ from numpy.typing import NDArray
 
 from linerr.attitude import (
     dcm_from_euler,
-    dcm_from_quat,
-    euler_from_dcm,
     euler_from_quat,
     quat_conjugate,
     quat_from_dcm,
@@ -35,8 +35,9 @@ from linerr.frames import C_n_c as frames_C_n_c
 from linerr.frames import lat_lon_wander_from_C_e_c
 from linerr.health import check_dcm, check_finite, check_unit_quaternion
 from linerr.nav.mechanization import ALGORITHM_CODES, pack_earth, run_navigation
-from linerr.nav.polesafe import ground_position_error
+from linerr.nav.polesafe import ground_position_error_from_ecef
 from linerr.nav.result import EULER_PITCH_LIMIT, SimulationResult
+from linerr.nav.truth import TruthSamples, truth_samples
 from linerr.profile.trajectory import TrajectoryLike
 from linerr.vertical import VerticalChannel
 
@@ -140,6 +141,7 @@ def apply_initial_errors(
     return q_nb, vel, lat_new, lon_new, alt + e["init.position.alt"]
 
 
+@functools.lru_cache(maxsize=64)  # immutable in, immutable out; every run of an earth asks
 def default_vertical(
     earth: EarthModel, tau: float = DEFAULT_VERTICAL_TIME_CONSTANT
 ) -> VerticalChannel:
@@ -370,6 +372,7 @@ def simulate(
     alignment: Any = None,
     initial: Mapping[str, float] | None = None,
     gravity: Any = None,
+    truth: TruthSamples | None = None,
 ) -> SimulationResult:
     """Run the nonlinear strapdown navigator along a trajectory.
 
@@ -428,6 +431,10 @@ def simulate(
         along the ground track (needs ``rng``; (N, 3) standard normals drawn after the sensors'
         draw), in the truth: the accelerometers sense it, the navigator's normal-gravity model
         misses it. Default None (results unchanged).
+    truth : TruthSamples, optional
+        The trajectory's truth at the navigator's epochs (:func:`linerr.nav.truth.truth_samples`
+        of this trajectory and these rates), for many runs along one trajectory; default taken
+        here. The results are the same either way.
 
     Returns
     -------
@@ -439,11 +446,146 @@ def simulate(
     LinerrError
         Unknown algorithm, source or mode; negative scale factor; rates that do not divide.
     """
+    run = navigate(
+        trajectory,
+        sensor_set,
+        draw,
+        algorithm=algorithm,
+        rng=rng,
+        output_rate=output_rate,
+        nav_rate=nav_rate,
+        vertical=vertical,
+        only=only,
+        scale=scale,
+        mode=mode,
+        baro=baro,
+        structure=structure,
+        alignment=alignment,
+        initial=initial,
+        gravity=gravity,
+        truth=truth,
+    )
+    time_s = run.time_s
+    errors, nav = navigation_errors(run.truth, trajectory.earth, run.states, time_s)
+    return SimulationResult(
+        time_s=time_s,
+        errors=errors,
+        algorithm=algorithm,
+        sensor_rate=float(trajectory.sensor_rate),
+        nav_rate=run.nav_rate,
+        output_rate=float(output_rate),
+        sources=run.sources,
+        vertical=run.vertical,
+        truth_lat=run.truth.lat,
+        truth_alt=run.truth.alt,
+        earth=trajectory.earth,
+        nav=nav,
+    )
+
+
+@dataclass(frozen=True)
+class NavigatorStates:
+    """The navigator's state at the output epochs (one run, or many runs one after another).
+
+    Attributes
+    ----------
+    q_cb : ndarray, shape (n, 4)
+        Body-to-computational-frame quaternion.
+    v_c : ndarray, shape (n, 3)
+        Velocity in the computational (wander-azimuth) frame, m/s.
+    C_e_c : ndarray, shape (n, 3, 3)
+        Position direction-cosine matrix.
+    alt : ndarray, shape (n,)
+        Altitude, m.
+    """
+
+    q_cb: FloatArray
+    v_c: FloatArray
+    C_e_c: FloatArray
+    alt: FloatArray
+
+    @classmethod
+    def concatenate(cls, runs: Sequence[NavigatorStates]) -> NavigatorStates:
+        """The states of several runs one after another along the first axis."""
+        return cls(
+            q_cb=np.concatenate([r.q_cb for r in runs]),
+            v_c=np.concatenate([r.v_c for r in runs]),
+            C_e_c=np.concatenate([r.C_e_c for r in runs]),
+            alt=np.concatenate([r.alt for r in runs]),
+        )
+
+
+@dataclass(frozen=True)
+class NavigatedRun:
+    """One run navigated, before it is compared with the truth (:func:`navigate`).
+
+    Attributes
+    ----------
+    states : NavigatorStates
+        At the output epochs.
+    truth : TruthSamples
+        The truth it is compared with.
+    time_s : ndarray, shape (n,)
+        Output times, s.
+    sources : tuple of str
+        The error sources that were on.
+    vertical : VerticalChannel
+        The vertical-channel gains used.
+    nav_rate : float
+        Low-speed loop rate, Hz.
+    """
+
+    states: NavigatorStates
+    truth: TruthSamples
+    time_s: FloatArray
+    sources: tuple[str, ...]
+    vertical: VerticalChannel
+    nav_rate: float
+
+
+def navigate(
+    trajectory: TrajectoryLike,
+    sensor_set: Any = None,
+    draw: Any = None,
+    *,
+    algorithm: str = "thesis",
+    rng: np.random.Generator | int | None = None,
+    output_rate: float = 1.0,
+    nav_rate: float | None = None,
+    vertical: VerticalChannel | None = None,
+    only: str | Sequence[str] | None = None,
+    scale: float | Mapping[str, float] | None = None,
+    mode: str = "deterministic",
+    baro: BaroErrors | None = None,
+    structure: Any = None,
+    alignment: Any = None,
+    initial: Mapping[str, float] | None = None,
+    gravity: Any = None,
+    truth: TruthSamples | None = None,
+) -> NavigatedRun:
+    """Corrupt the increments and run the navigator: :func:`simulate` without the comparison.
+
+    Parameters are those of :func:`simulate`. A Monte Carlo navigates its runs one by one and
+    compares them with the truth together (:func:`navigation_errors` on the runs' states one
+    after another), the same numbers as run by run.
+
+    Returns
+    -------
+    NavigatedRun
+
+    Raises
+    ------
+    LinerrError
+        As :func:`simulate`.
+    """
     code = _check_algorithm(algorithm)
     gen = _as_rng(rng)
     dt = 1.0 / float(trajectory.sensor_rate)
     sensor_rate = float(trajectory.sensor_rate)
     steps_per_nav, navs_per_output, nr = loop_steps(sensor_rate, algorithm, nav_rate, output_rate)
+    if truth is None:
+        truth = truth_samples(trajectory, steps_per_nav, navs_per_output)
+    truth.check_matches(int(np.shape(trajectory.delta_theta)[0]), steps_per_nav, navs_per_output)
 
     dtheta = np.ascontiguousarray(trajectory.delta_theta, dtype=float)
     dv = np.ascontiguousarray(trajectory.delta_v, dtype=float)
@@ -504,14 +646,7 @@ def simulate(
 
     earth = trajectory.earth
     vc = default_vertical(earth) if vertical is None else vertical
-    n_nav = dtheta.shape[0] // steps_per_nav
-    if n_nav < navs_per_output:
-        raise LinerrError(
-            f"trajectory of {dtheta.shape[0]} samples is shorter than one output interval "
-            f"({steps_per_nav * navs_per_output} samples)"
-        )
-    nav_idx = np.arange(n_nav + 1) * steps_per_nav
-    h_ref = np.array(trajectory.alt, dtype=float)[nav_idx]
+    h_ref = truth.alt_nav
     if baro is not None:
         climb0 = -float(np.asarray(trajectory.vel_n, dtype=float)[0, 2])
         h_ref = corrupted_reference(h_ref, climb0, steps_per_nav * dt, baro)
@@ -558,36 +693,72 @@ def simulate(
         h_ref,
     )
 
-    out_idx = np.arange(q_out.shape[0]) * (steps_per_nav * navs_per_output)
-    out_time = out_idx * dt
+    return NavigatedRun(
+        states=NavigatorStates(q_cb=q_out, v_c=v_out, C_e_c=C_out, alt=h_out),
+        truth=truth,
+        time_s=np.asarray(truth.index * dt, dtype=np.float64),
+        sources=names,
+        vertical=vc,
+        nav_rate=nr,
+    )
+
+
+def navigation_errors(
+    truth: TruthSamples, earth: EarthModel, states: NavigatorStates, time_s: FloatArray
+) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
+    """Navigation minus truth, epoch by epoch (every operation is per epoch).
+
+    Parameters
+    ----------
+    truth : TruthSamples
+        The truth at the same epochs (for several runs one after another: its arrays repeated,
+        :meth:`TruthSamples.repeated`).
+    earth : EarthModel
+    states : NavigatorStates
+        The navigator at those epochs.
+    time_s : ndarray, shape (n,)
+        Their times, s (named in a health-check error).
+
+    Returns
+    -------
+    errors : dict of str to ndarray
+        The :data:`linerr.nav.result.OUTPUT_NAMES` errors (SI: rad, m/s, m).
+    nav : dict of str to ndarray
+        The navigator's ``lat``, ``lon``, ``alt``, ``wander``, ``vel_n``, ``euler``.
+
+    Raises
+    ------
+    LinerrError
+        A navigator state that is not finite, or a quaternion / DCM that is not unit /
+        orthonormal (:mod:`linerr.health`).
+    """
+    q_out, v_out, C_out, h_out = states.q_cb, states.v_c, states.C_e_c, states.alt
+    out_time = time_s
     check_unit_quaternion(q_out, "navigator quaternion q_cb", out_time)
     check_dcm(C_out, "navigator position DCM C_e_c", out_time)
     check_finite(v_out, "navigator velocity v_c", out_time)
     check_finite(h_out, "navigator altitude", out_time)
     lat, lon, alpha = lat_lon_wander_from_C_e_c(C_out)
-    C_nc = np.asarray(frames_C_n_c(alpha))
-    C_nb = C_nc @ np.asarray(dcm_from_quat(q_out))
-    euler = np.asarray(euler_from_dcm(C_nb))
-    vel_n = np.einsum("nij,nj->ni", C_nc, v_out)
+    # the navigator's body-to-NED attitude relative to its own computed local-level frame
+    # (computed position and wander angle): q_nb(nav) = q_nc(alpha) (x) q_cb, the rotation
+    # C_n_c(alpha) C_c_b without a stack of 3x3 matrix products
+    half = 0.5 * np.asarray(alpha, dtype=float)
+    q_nc = np.stack([np.cos(half), np.zeros_like(half), np.zeros_like(half), np.sin(half)], -1)
+    q_nav = np.asarray(quat_multiply(q_nc, q_out))
+    euler = np.asarray(euler_from_quat(q_nav))
+    vel_n = np.einsum("nij,nj->ni", np.asarray(frames_C_n_c(alpha)), v_out)
 
-    t_lat = np.asarray(trajectory.lat, dtype=float)[out_idx]
-    t_lon = np.asarray(trajectory.lon, dtype=float)[out_idx]
-    t_alt = np.asarray(trajectory.alt, dtype=float)[out_idx]
-    t_vel = np.asarray(trajectory.vel_n, dtype=float)[out_idx]
-    t_eul = np.asarray(trajectory.euler, dtype=float)[out_idx]
+    t_lat, t_lon, t_alt = truth.lat, truth.lon, truth.alt
+    t_vel, t_eul = truth.vel_n, truth.euler
 
     d_eul = np.asarray(wrap_angle(euler - t_eul))
     # Euler errors are singular at pitch 90 deg: NaN where the truth |pitch| is above the limit
     d_eul[np.abs(t_eul[:, 1]) > EULER_PITCH_LIMIT, :] = np.nan
     # attitude-error vector in NED, C_n_b(nav) = (I - [phi x]) C_n_b(true): phi is the rotation
-    # vector of C_n_b(true) C_n_b(nav)^T. The navigator's C_n_b is relative to its own computed
-    # local-level frame (computed position and wander angle), as its Euler outputs are.
-    # (by quaternions: q_err = q_nb(true) (x) conj(q_nb(nav)), q_nb(nav) = q_nc(alpha) (x) q_cb;
-    # the same rotation as C_n_b(true) C_n_b(nav)^T without a matrix-to-quaternion conversion)
-    half = 0.5 * np.asarray(alpha, dtype=float)
-    q_nc = np.stack([np.cos(half), np.zeros_like(half), np.zeros_like(half), np.sin(half)], -1)
-    q_nav = np.asarray(quat_multiply(q_nc, q_out))
-    q_true = np.asarray(trajectory.quat_nb, dtype=float)[out_idx]
+    # vector of C_n_b(true) C_n_b(nav)^T, as its Euler outputs relative to the computed frame
+    # (by quaternions: q_err = q_nb(true) (x) conj(q_nb(nav)); the same rotation as
+    # C_n_b(true) C_n_b(nav)^T without a matrix-to-quaternion conversion)
+    q_true = truth.quat_nb
     att = np.asarray(rotvec_from_quat(quat_multiply(q_true, quat_conjugate(q_nav))))
     d_vel = vel_n - t_vel
     d_lat = lat - t_lat
@@ -595,7 +766,9 @@ def simulate(
     d_alt = h_out - t_alt
     # pole-safe ground-distance position error (linerr.nav.polesafe); equals
     # ((R_N + h) d_lat, (R_E + h) cos(lat) d_lon) to first order away from the poles
-    north_m, east_m = ground_position_error(earth, lat, lon, h_out, t_lat, t_lon, t_alt)
+    north_m, east_m = ground_position_error_from_ecef(
+        earth, lat, lon, h_out, truth.r_ecef, truth.C_e_n
+    )
     errors = {
         "roll": d_eul[:, 0],
         "pitch": d_eul[:, 1],
@@ -611,25 +784,12 @@ def simulate(
         "att_e": att[:, 1],
         "att_d": att[:, 2],
     }
-    time_s = np.asarray(out_idx * dt, dtype=np.float64)
-    return SimulationResult(
-        time_s=time_s,
-        errors=errors,
-        algorithm=algorithm,
-        sensor_rate=sensor_rate,
-        nav_rate=nr,
-        output_rate=float(output_rate),
-        sources=names,
-        vertical=vc,
-        truth_lat=t_lat,
-        truth_alt=t_alt,
-        earth=earth,
-        nav={
-            "lat": lat,
-            "lon": lon,
-            "alt": h_out,
-            "wander": alpha,
-            "vel_n": vel_n,
-            "euler": euler,
-        },
-    )
+    nav = {
+        "lat": lat,
+        "lon": lon,
+        "alt": h_out,
+        "wander": alpha,
+        "vel_n": vel_n,
+        "euler": euler,
+    }
+    return errors, nav

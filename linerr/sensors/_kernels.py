@@ -46,35 +46,46 @@ def gyro_kernel(
     z_prev = np.zeros(3)
     rem = rem0.copy()
     sqdt = math.sqrt(dt)
+    # terms that are off are skipped, not multiplied by zero: the same numbers (adding a zero
+    # product leaves a finite sum unchanged), fewer operations and no division by dt when unused
     has_noise = noise.shape[0] == n
-    has_wdot = wdot.shape[0] == n
+    has_wdot = wdot.shape[0] == n and J.any()
     has_markov = markov.shape[0] == n
+    has_mis = mis.any()
+    has_dk = D.any() or E.any() or K.any()
+    lagged = (lag_b0 != 1.0) | (lag_beta != 0.0) | (lag_b1 != 0.0)
+    any_lag = lagged.any()
     for k in range(n):
         for i in range(3):
             v = dth[k, i]
-            for j in range(3):
-                v += mis[i, j] * dth[k, j]
+            if has_mis:
+                for j in range(3):
+                    v += mis[i, j] * dth[k, j]
             x[i] = v
-        for i in range(3):
-            if lag_b0[i] != 1.0 or lag_beta[i] != 0.0 or lag_b1[i] != 0.0:
-                if k == 0:
+        if any_lag:
+            for i in range(3):
+                if lagged[i]:
+                    if k == 0:
+                        x_prev[i] = x[i]
+                        z_prev[i] = x[i]
+                    z = lag_b0[i] * x[i] + lag_b1[i] * x_prev[i] + lag_beta[i] * z_prev[i]
                     x_prev[i] = x[i]
-                    z_prev[i] = x[i]
-                z = lag_b0[i] * x[i] + lag_b1[i] * x_prev[i] + lag_beta[i] * z_prev[i]
-                x_prev[i] = x[i]
-                z_prev[i] = z
-                x[i] = z
-        for j in range(3):
-            acc[j] = dv[k, j] / dt
-            rate[j] = dth[k, j] / dt
+                    z_prev[i] = z
+                    x[i] = z
+        if has_dk:
+            for j in range(3):
+                acc[j] = dv[k, j] / dt
+                rate[j] = dth[k, j] / dt
         for i in range(3):
             drift = bias[i]
             if has_markov:
                 drift += markov[k, i]
-            for j in range(3):
-                drift += D[i, j] * acc[j] + E[i, j] * acc[j] * acc[j] + K[i, j] * rate[j]
-                if has_wdot:
-                    drift += J[i, j] * wdot[k, j]
+            if has_dk or has_wdot:
+                for j in range(3):
+                    if has_dk:
+                        drift += D[i, j] * acc[j] + E[i, j] * acc[j] * acc[j] + K[i, j] * rate[j]
+                    if has_wdot:
+                        drift += J[i, j] * wdot[k, j]
             v = x[i] + drift * dt
             if has_noise:
                 v += noise[k, i] * arw[i] * sqdt
@@ -102,17 +113,21 @@ def accel_kernel(
     sqdt = math.sqrt(dt)
     has_noise = noise.shape[0] == n
     has_markov = markov.shape[0] == n
+    has_mis = mis.any()
+    has_quad = nl.any() or cc.any()
+    bound = limit * dt
+    lagged = (lag_b0 != 1.0) | (lag_beta != 0.0) | (lag_b1 != 0.0)
     for k in range(n):
         for i in range(3):
-            bound = limit[i] * dt
-            u[i] = min(max(dv[k, i], -bound), bound)
+            u[i] = min(max(dv[k, i], -bound[i]), bound[i])
         for i in range(3):
             v = u[i]
-            for j in range(3):
-                v += mis[i, j] * u[j]
+            if has_mis:
+                for j in range(3):
+                    v += mis[i, j] * u[j]
             x[i] = v
         for i in range(3):
-            if lag_b0[i] != 1.0 or lag_beta[i] != 0.0 or lag_b1[i] != 0.0:
+            if lagged[i]:
                 if k == 0:
                     x_prev[i] = x[i]
                     z_prev[i] = x[i]
@@ -125,13 +140,16 @@ def accel_kernel(
                 x[i] += markov[k, i] * dt
             if has_noise:
                 x[i] += noise[k, i] * vrw[i] * sqdt
+        if has_quad:
+            for i in range(3):
+                acc[i] = x[i] / dt
         for i in range(3):
-            acc[i] = x[i] / dt
-        for i in range(3):
-            quad = nl[i] * acc[i] * acc[i]
-            for j in range(3):
-                quad += cc[i, j] * acc[i] * acc[j]
-            v = x[i] + quad * dt
+            v = x[i]
+            if has_quad:
+                quad = nl[i] * acc[i] * acc[i]
+                for j in range(3):
+                    quad += cc[i, j] * acc[i] * acc[j]
+                v += quad * dt
             if weight[i] > 0.0:
                 rem[i] += v / weight[i]
                 pulses = math.floor(rem[i])

@@ -1,0 +1,102 @@
+"""The truth samples a run is compared with (linerr.nav.truth) and the comparison of many runs."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from linerr.earth import THESIS_EARTH
+from linerr.errors import LinerrError
+from linerr.frames import C_e_n
+from linerr.nav import OUTPUT_NAMES, make_job, run_chunk, run_seed, simulate
+from linerr.nav.simulate import NavigatorStates, navigate, navigation_errors, prepare_draw
+from linerr.nav.truth import truth_samples
+from linerr.sensors import load_sensor_set
+from tests.nav.synthetic import stationary_trajectory
+
+
+@pytest.fixture(scope="module")
+def trajectory() -> Any:
+    return stationary_trajectory(THESIS_EARTH, lat=0.5, lon=0.3, alt=800.0, duration=60.0)
+
+
+def test_samples_are_the_trajectory_at_the_epochs(trajectory: Any) -> None:
+    t = truth_samples(trajectory, 10, 5)  # 50 Hz sensors, 5 Hz navigation, 1 Hz outputs
+    n = trajectory.delta_theta.shape[0]
+    assert (t.n_samples, t.steps_per_nav, t.navs_per_output) == (n, 10, 5)
+    assert np.array_equal(t.index, np.arange(61) * 50)
+    assert np.array_equal(t.alt_nav, np.asarray(trajectory.alt)[::10])
+    for name in ("lat", "lon", "alt", "vel_n", "euler", "quat_nb"):
+        assert np.array_equal(getattr(t, name), np.asarray(getattr(trajectory, name))[t.index])
+    r = THESIS_EARTH.geodetic_to_ecef(t.lat, t.lon, t.alt)
+    assert np.array_equal(t.r_ecef, r)
+    assert np.array_equal(t.C_e_n, C_e_n(t.lat, t.lon))
+
+
+def test_repeated_tiles_the_epochs_only(trajectory: Any) -> None:
+    t = truth_samples(trajectory, 10, 5)
+    r = t.repeated(3)
+    assert r.C_e_n.shape == (3 * 61, 3, 3)
+    assert np.array_equal(r.quat_nb[122:], t.quat_nb)
+    assert np.array_equal(r.index[61:122], t.index)
+    assert r.alt_nav is t.alt_nav
+    assert r.n_samples == t.n_samples
+
+
+def test_given_samples_change_nothing_and_must_match(trajectory: Any) -> None:
+    rng_a, rng_b = np.random.default_rng(3), np.random.default_rng(3)
+    plain = simulate(trajectory, "thesis-laser", mode="random", rng=rng_a)
+    given = simulate(
+        trajectory,
+        "thesis-laser",
+        mode="random",
+        rng=rng_b,
+        truth=truth_samples(trajectory, 10, 5),
+    )
+    for name in OUTPUT_NAMES:
+        assert np.array_equal(plain.errors[name], given.errors[name], equal_nan=True)
+    with pytest.raises(
+        LinerrError, match=r"10 intervals per navigation cycle and 5 cycles.*10 and 10"
+    ):
+        simulate(trajectory, None, output_rate=0.5, truth=truth_samples(trajectory, 10, 5))
+    with pytest.raises(LinerrError, match="shorter than one output interval"):
+        truth_samples(trajectory, 10, 1000)
+    with pytest.raises(LinerrError, match="steps_per_nav = 0"):
+        truth_samples(trajectory, 0, 5)
+
+
+def test_runs_compared_together_equal_runs_compared_alone(trajectory: Any) -> None:
+    sset = load_sensor_set("thesis-laser")
+    truth = truth_samples(trajectory, 10, 5)
+    runs = [
+        navigate(trajectory, sset, mode="random", rng=np.random.default_rng(s), truth=truth)
+        for s in (1, 2, 3)
+    ]
+    together, _ = navigation_errors(
+        truth.repeated(3),
+        THESIS_EARTH,
+        NavigatorStates.concatenate([r.states for r in runs]),
+        np.tile(runs[0].time_s, 3),
+    )
+    for i, run in enumerate(runs):
+        alone, _ = navigation_errors(truth, THESIS_EARTH, run.states, run.time_s)
+        for name in OUTPUT_NAMES:
+            assert np.array_equal(
+                together[name][61 * i : 61 * (i + 1)], alone[name], equal_nan=True
+            )
+
+
+def test_a_chunk_across_comparison_blocks_is_the_simulator_run_by_run(trajectory: Any) -> None:
+    # 37 runs: two full blocks of 16 and a last one of 5
+    sset = load_sensor_set("thesis-laser")
+    job = make_job(trajectory, sset, seed=9)
+    chunk = run_chunk(job, 4, 41)
+    assert chunk.runs is not None
+    for j in (0, 15, 16, 31, 32, 36):
+        rng = np.random.default_rng(run_seed(9, 4 + j))
+        draw, _ = prepare_draw(sset, mode="random", rng=rng)
+        one = simulate(trajectory, sset, draw, rng=rng)
+        for k, name in enumerate(OUTPUT_NAMES):
+            assert np.array_equal(chunk.runs[j, k], one.errors[name], equal_nan=True), (j, name)
