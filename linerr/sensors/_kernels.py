@@ -46,6 +46,12 @@ def gyro_kernel(
     z_prev = np.zeros(3)
     rem = rem0.copy()
     sqdt = math.sqrt(dt)
+    # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
+    inv_dt = 1.0 / dt
+    inv_weight = np.zeros(3)
+    for i in range(3):
+        if weight[i] > 0.0:
+            inv_weight[i] = 1.0 / weight[i]
     # terms that are off are skipped, not multiplied by zero: the same numbers (adding a zero
     # product leaves a finite sum unchanged), fewer operations and no division by dt when unused
     has_noise = noise.shape[0] == n
@@ -74,8 +80,8 @@ def gyro_kernel(
                     x[i] = z
         if has_dk:
             for j in range(3):
-                acc[j] = dv[k, j] / dt
-                rate[j] = dth[k, j] / dt
+                acc[j] = dv[k, j] * inv_dt
+                rate[j] = dth[k, j] * inv_dt
         for i in range(3):
             drift = bias[i]
             if has_markov:
@@ -90,7 +96,7 @@ def gyro_kernel(
             if has_noise:
                 v += noise[k, i] * arw[i] * sqdt
             if weight[i] > 0.0:
-                rem[i] += v / weight[i]
+                rem[i] += v * inv_weight[i]
                 pulses = math.floor(rem[i])
                 rem[i] -= pulses
                 v = pulses * weight[i]
@@ -111,6 +117,12 @@ def accel_kernel(
     z_prev = np.zeros(3)
     rem = rem0.copy()
     sqdt = math.sqrt(dt)
+    # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
+    inv_dt = 1.0 / dt
+    inv_weight = np.zeros(3)
+    for i in range(3):
+        if weight[i] > 0.0:
+            inv_weight[i] = 1.0 / weight[i]
     has_noise = noise.shape[0] == n
     has_markov = markov.shape[0] == n
     has_mis = mis.any()
@@ -142,7 +154,7 @@ def accel_kernel(
                 x[i] += noise[k, i] * vrw[i] * sqdt
         if has_quad:
             for i in range(3):
-                acc[i] = x[i] / dt
+                acc[i] = x[i] * inv_dt
         for i in range(3):
             v = x[i]
             if has_quad:
@@ -151,7 +163,7 @@ def accel_kernel(
                     quad += cc[i, j] * acc[i] * acc[j]
                 v += quad * dt
             if weight[i] > 0.0:
-                rem[i] += v / weight[i]
+                rem[i] += v * inv_weight[i]
                 pulses = math.floor(rem[i])
                 rem[i] -= pulses
                 v = pulses * weight[i]
