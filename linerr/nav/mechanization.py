@@ -307,7 +307,27 @@ def _dcm_t(
 
 
 _INV48 = 1.0 / 48.0
+_INV12 = 1.0 / 12.0
 _NEAR_UNIT = 1e-9  # |x - 1| below which the first-order normalization is exact to rounding
+
+
+@njit(cache=True, inline="always")
+def _qmul_q3_raw(
+    p0: float, p1: float, p2: float, p3: float, sx: float, sy: float, sz: float
+) -> tuple[float, float, float, float, float]:
+    """``p ⊗ q3(s)`` before normalization (:func:`_q3`, :func:`_qmul` on scalars), and its
+    squared norm."""
+    s2 = sx * sx + sy * sy + sz * sz
+    a0 = 1.0 - s2 * 0.125
+    kk = 0.5 - s2 * _INV48
+    a1 = kk * sx
+    a2 = kk * sy
+    a3 = kk * sz
+    o0 = p0 * a0 - p1 * a1 - p2 * a2 - p3 * a3
+    o1 = p0 * a1 + p1 * a0 + p2 * a3 - p3 * a2
+    o2 = p0 * a2 - p1 * a3 + p2 * a0 + p3 * a1
+    o3 = p0 * a3 + p1 * a2 - p2 * a1 + p3 * a0
+    return o0, o1, o2, o3, o0 * o0 + o1 * o1 + o2 * o2 + o3 * o3
 
 
 @njit(cache=True, inline="always")
@@ -320,20 +340,17 @@ def _qmul_q3_t(
     ``1.5 - 0.5 |q|^2``, equal to ``1 / sqrt(|q|^2)`` to rounding, without a square root and a
     division on the loop's dependency chain.
     """
-    s2 = sx * sx + sy * sy + sz * sz
-    a0 = 1.0 - s2 * 0.125
-    kk = 0.5 - s2 * _INV48
-    a1 = kk * sx
-    a2 = kk * sy
-    a3 = kk * sz
-    o0 = p0 * a0 - p1 * a1 - p2 * a2 - p3 * a3
-    o1 = p0 * a1 + p1 * a0 + p2 * a3 - p3 * a2
-    o2 = p0 * a2 - p1 * a3 + p2 * a0 + p3 * a1
-    o3 = p0 * a3 + p1 * a2 - p2 * a1 + p3 * a0
-    x = o0 * o0 + o1 * o1 + o2 * o2 + o3 * o3
+    o0, o1, o2, o3, x = _qmul_q3_raw(p0, p1, p2, p3, sx, sy, sz)
     # near unit: one Newton step of 1/sqrt(x) from 1, error 3/8 (x - 1)^2 < 4e-19 (below rounding)
     n = 1.5 - 0.5 * x if abs(x - 1.0) < _NEAR_UNIT else 1.0 / math.sqrt(x)
     return o0 * n, o1 * n, o2 * n, o3 * n
+
+
+@njit(cache=True, inline="always")
+def _inverse_square_norm(x: float) -> float:
+    """``1 / x`` for a squared quaternion norm ``x``: near unit (``|x - 1| < 1e-9``) the
+    first-order ``2 - x``, equal to it to rounding ((x - 1)^2 < 1e-18)."""
+    return 2.0 - x if abs(x - 1.0) < _NEAR_UNIT else 1.0 / x
 
 
 @njit(cache=True, inline="always")
@@ -353,8 +370,9 @@ def _thesis_high_speed(
     Advances ``q`` (q_cb) in place and adds the c-frame velocity increments to ``acc``. The
     arithmetic is that of :func:`_dcm`, :func:`_q3`, :func:`_qmul` and :func:`_normalize`, on
     scalars so that the compiler keeps the state in registers instead of re-reading arrays that
-    might alias, with the divisions taken off the dependency chain (see :func:`_qmul_q3_t`):
-    equal to the array form to rounding (2.6e-14 in ``q_cb``, 1e-10 m/s after 30 min).
+    might alias, with the divisions taken off the dependency chain (see :func:`_qmul_q3_t`)
+    and the midpoint's normalization applied to its matrix: equal to the array form to rounding
+    (``tests/nav/test_mechanization.py``).
     """
     q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
     wx, wy, wz = w_ic[0], w_ic[1], w_ic[2]
@@ -369,8 +387,20 @@ def _thesis_high_speed(
         sz = d2 - (c02 * wx + c12 * wy + c22 * wz) * dt
         # staggered matrix: the attitude midway through the interval, from the first half of
         # the corrected increment; it transforms dv and re-projects w_ic
-        t0, t1, t2, t3 = _qmul_q3_t(q0, q1, q2, q3, 0.5 * sx, 0.5 * sy, 0.5 * sz)
+        t0, t1, t2, t3, xt = _qmul_q3_raw(q0, q1, q2, q3, 0.5 * sx, 0.5 * sy, 0.5 * sz)
+        n2 = _inverse_square_norm(xt)
+        # the matrix of the normalized midpoint quaternion: |t|^-2 times that of t (the DCM is
+        # quadratic in t), so the norm is taken beside the products instead of before them
         c00, c01, c02, c10, c11, c12, c20, c21, c22 = _dcm_t(t0, t1, t2, t3)
+        c00 *= n2
+        c01 *= n2
+        c02 *= n2
+        c10 *= n2
+        c11 *= n2
+        c12 *= n2
+        c20 *= n2
+        c21 *= n2
+        c22 *= n2
         u0 = dv[k, 0]
         u1 = dv[k, 1]
         u2 = dv[k, 2]
@@ -385,9 +415,9 @@ def _thesis_high_speed(
             p0 = dtheta[k - 1, 0]
             p1 = dtheta[k - 1, 1]
             p2 = dtheta[k - 1, 2]
-            sx += (p1 * d2 - p2 * d1) / 12.0
-            sy += (p2 * d0 - p0 * d2) / 12.0
-            sz += (p0 * d1 - p1 * d0) / 12.0
+            sx += (p1 * d2 - p2 * d1) * _INV12
+            sy += (p2 * d0 - p0 * d2) * _INV12
+            sz += (p0 * d1 - p1 * d0) * _INV12
         q0, q1, q2, q3 = _qmul_q3_t(q0, q1, q2, q3, sx, sy, sz)
         k += 1
     q[0], q[1], q[2], q[3] = q0, q1, q2, q3
