@@ -37,7 +37,7 @@ from linerr.health import check_dcm, check_finite, check_unit_quaternion
 from linerr.nav.mechanization import ALGORITHM_CODES, pack_earth, run_navigation
 from linerr.nav.polesafe import ground_position_error_from_ecef
 from linerr.nav.result import EULER_PITCH_LIMIT, SimulationResult
-from linerr.nav.truth import TruthSamples, truth_samples
+from linerr.nav.truth import TruthSamples, cached_truth_samples
 from linerr.profile.trajectory import TrajectoryLike
 from linerr.vertical import VerticalChannel
 
@@ -584,7 +584,7 @@ def navigate(
     sensor_rate = float(trajectory.sensor_rate)
     steps_per_nav, navs_per_output, nr = loop_steps(sensor_rate, algorithm, nav_rate, output_rate)
     if truth is None:
-        truth = truth_samples(trajectory, steps_per_nav, navs_per_output)
+        truth = cached_truth_samples(trajectory, steps_per_nav, navs_per_output)
     truth.check_matches(int(np.shape(trajectory.delta_theta)[0]), steps_per_nav, navs_per_output)
 
     dtheta = np.ascontiguousarray(trajectory.delta_theta, dtype=float)
@@ -646,7 +646,7 @@ def navigate(
 
     earth = trajectory.earth
     vc = default_vertical(earth) if vertical is None else vertical
-    h_ref = truth.alt_nav
+    h_ref = np.array(truth.alt_nav)  # a writable copy: one array type for the kernel
     if baro is not None:
         climb0 = -float(np.asarray(trajectory.vel_n, dtype=float)[0, 2])
         h_ref = corrupted_reference(h_ref, climb0, steps_per_nav * dt, baro)

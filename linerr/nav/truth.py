@@ -11,6 +11,7 @@ recomputing the truth's ECEF position and frames run after run.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,7 +22,7 @@ from linerr.errors import LinerrError
 from linerr.frames import C_e_n
 from linerr.profile.trajectory import TrajectoryLike
 
-__all__ = ["TruthSamples", "truth_samples"]
+__all__ = ["TruthSamples", "cached_truth_samples", "truth_samples"]
 
 FloatArray = NDArray[np.float64]
 
@@ -29,6 +30,8 @@ FloatArray = NDArray[np.float64]
 @dataclass(frozen=True, eq=False)
 class TruthSamples:
     """Truth of one trajectory at the navigator's epochs (SI; made by :func:`truth_samples`).
+
+    The arrays are read-only: one set of samples serves many runs.
 
     Attributes
     ----------
@@ -152,7 +155,7 @@ def truth_samples(
     lon = np.asarray(trajectory.lon, dtype=float)[index]
     alt = alt_all[index]
     earth: EarthModel = trajectory.earth
-    return TruthSamples(
+    samples = TruthSamples(
         n_samples=n,
         steps_per_nav=int(steps_per_nav),
         navs_per_output=int(navs_per_output),
@@ -167,3 +170,44 @@ def truth_samples(
         r_ecef=np.asarray(earth.geodetic_to_ecef(lat, lon, alt), dtype=float),
         C_e_n=np.asarray(C_e_n(lat, lon), dtype=float),
     )
+    for name in _ARRAYS:  # shared by every run (and cached): nobody may write into them
+        getattr(samples, name).flags.writeable = False
+    return samples
+
+
+_ARRAYS = ("alt_nav", "index", "lat", "lon", "alt", "vel_n", "euler", "quat_nb", "r_ecef", "C_e_n")
+
+
+_CACHE: weakref.WeakKeyDictionary[object, dict[tuple[int, int], TruthSamples]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def cached_truth_samples(
+    trajectory: TrajectoryLike, steps_per_nav: int, navs_per_output: int
+) -> TruthSamples:
+    """:func:`truth_samples`, kept for as long as the trajectory object lives.
+
+    Only for an immutable trajectory (:class:`linerr.profile.Trajectory`: frozen, read-only
+    arrays, hashed by identity), whose truth cannot change under the cache; any other
+    trajectory-like object is sampled afresh on every call.
+
+    Parameters
+    ----------
+    trajectory : TrajectoryLike
+    steps_per_nav, navs_per_output : int
+        As :func:`truth_samples`.
+
+    Returns
+    -------
+    TruthSamples
+    """
+    from linerr.profile.trajectory import Trajectory
+
+    if type(trajectory) is not Trajectory:
+        return truth_samples(trajectory, steps_per_nav, navs_per_output)
+    per_rates = _CACHE.setdefault(trajectory, {})
+    key = (int(steps_per_nav), int(navs_per_output))
+    if key not in per_rates:
+        per_rates[key] = truth_samples(trajectory, steps_per_nav, navs_per_output)
+    return per_rates[key]

@@ -100,3 +100,22 @@ def test_a_chunk_across_comparison_blocks_is_the_simulator_run_by_run(trajectory
         one = simulate(trajectory, sset, draw, rng=rng)
         for k, name in enumerate(OUTPUT_NAMES):
             assert np.array_equal(chunk.runs[j, k], one.errors[name], equal_nan=True), (j, name)
+
+
+def test_samples_are_read_only_and_cached_for_an_immutable_trajectory(
+    thesis_trajectory: Any,
+) -> None:
+    from linerr.nav import LightTrajectory
+    from linerr.nav.truth import cached_truth_samples
+
+    t = cached_truth_samples(thesis_trajectory, 10, 5)
+    assert cached_truth_samples(thesis_trajectory, 10, 5) is t
+    assert cached_truth_samples(thesis_trajectory, 10, 10) is not t
+    with pytest.raises(ValueError, match="destination is read-only"):
+        t.lat[0] = 0.0
+    # a plain-array trajectory can change under a cache: sampled afresh every time
+    light = LightTrajectory.of(thesis_trajectory)
+    assert cached_truth_samples(light, 10, 5) is not cached_truth_samples(light, 10, 5)
+    # a result holds its own (read-only) copy
+    res = simulate(thesis_trajectory, None)
+    assert not np.shares_memory(res.truth_lat, t.lat)
