@@ -36,7 +36,7 @@ from linerr.frames import lat_lon_wander_from_C_e_c
 from linerr.health import check_dcm, check_finite, check_unit_quaternion
 from linerr.nav.mechanization import ALGORITHM_CODES, pack_earth, run_navigation
 from linerr.nav.polesafe import ground_position_error_from_ecef
-from linerr.nav.result import EULER_PITCH_LIMIT, SimulationResult
+from linerr.nav.result import EULER_PITCH_LIMIT, OUTPUT_NAMES, SimulationResult
 from linerr.nav.truth import TruthSamples, cached_truth_samples
 from linerr.profile.trajectory import TrajectoryLike
 from linerr.vertical import VerticalChannel
@@ -733,11 +733,48 @@ def navigation_errors(
         orthonormal (:mod:`linerr.health`).
     """
     q_out, v_out, C_out, h_out = states.q_cb, states.v_c, states.C_e_c, states.alt
-    out_time = time_s
-    check_unit_quaternion(q_out, "navigator quaternion q_cb", out_time)
-    check_dcm(C_out, "navigator position DCM C_e_c", out_time)
-    check_finite(v_out, "navigator velocity v_c", out_time)
-    check_finite(h_out, "navigator altitude", out_time)
+    check_unit_quaternion(q_out, "navigator quaternion q_cb", time_s)
+    check_dcm(C_out, "navigator position DCM C_e_c", time_s)
+    check_finite(v_out, "navigator velocity v_c", time_s)
+    check_finite(h_out, "navigator altitude", time_s)
+    from linerr.nav._compare import compare_kernel  # numba: only where a run is compared
+
+    err, nav_rows, special = compare_kernel(
+        q_out,
+        v_out,
+        C_out,
+        h_out,
+        truth.lat,
+        truth.lon,
+        truth.alt,
+        truth.vel_n,
+        truth.euler,
+        truth.quat_nb,
+        truth.r_ecef,
+        truth.C_e_n,
+        float(earth.a),
+        float(earth.e2),
+    )
+    if special:  # a pole, gimbal lock or a 180-deg attitude error: the general composition
+        return _navigation_errors_numpy(truth, earth, states)
+    errors = {name: err[i] for i, name in enumerate(OUTPUT_NAMES)}
+    nav = {
+        "lat": nav_rows[0],
+        "lon": nav_rows[1],
+        "alt": h_out,
+        "wander": nav_rows[2],
+        "vel_n": nav_rows[3:6].T,
+        "euler": nav_rows[6:9].T,
+    }
+    return errors, nav
+
+
+def _navigation_errors_numpy(
+    truth: TruthSamples, earth: EarthModel, states: NavigatorStates
+) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
+    """:func:`navigation_errors` composed from the numpy functions of linerr.frames,
+    linerr.attitude and linerr.earth (every case; the reference of the compiled comparison)."""
+    q_out, v_out, C_out, h_out = states.q_cb, states.v_c, states.C_e_c, states.alt
     lat, lon, alpha = lat_lon_wander_from_C_e_c(C_out)
     # the navigator's body-to-NED attitude relative to its own computed local-level frame
     # (computed position and wander angle): q_nb(nav) = q_nc(alpha) (x) q_cb, the rotation

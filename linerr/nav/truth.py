@@ -79,7 +79,9 @@ class TruthSamples:
         """
 
         def tile(a: np.ndarray) -> np.ndarray:
-            return np.tile(a, (runs,) + (1,) * (a.ndim - 1))
+            out = np.tile(a, (runs,) + (1,) * (a.ndim - 1))
+            out.flags.writeable = False  # as the samples themselves (one array type everywhere)
+            return out
 
         return replace(
             self,
