@@ -32,16 +32,14 @@ from linerr.errors import LinerrError
 from linerr.nav.result import OUTPUT_NAMES, MonteCarloResult
 from linerr.nav.simulate import (
     BaroErrors,
-    NavigatorStates,
     TrajectoryLike,
     _check_algorithm,
     _is_ideal,
     _load_sensor_set,
     default_vertical,
     loop_steps,
-    navigate,
-    navigation_errors,
     resolve_selection,
+    simulate,
 )
 from linerr.nav.truth import TruthSamples, truth_samples
 from linerr.pool import pool_map
@@ -291,8 +289,8 @@ def make_job(
     )
 
 
-def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples) -> NavigatorStates:
-    """Navigate run ``run`` of ``job``; its states at the output epochs."""
+def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples, out: FloatArray) -> None:
+    """Run ``run`` of ``job``; write its outputs into ``out`` (n_outputs, n_time)."""
     from linerr.sensors import make_draw
 
     rng = np.random.default_rng(run_seed(job.seed, run))
@@ -308,7 +306,7 @@ def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples) -> NavigatorStat
     # the baro bias and scale factor are random constants too (drawn after the sensor terms and
     # the alignment's initial errors)
     baro = None if job.baro is None else job.baro.random(rng)
-    return navigate(
+    res = simulate(
         job.trajectory,
         job.sensors,
         draw,
@@ -322,28 +320,9 @@ def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples) -> NavigatorStat
         initial=initial,
         gravity=job.gravity,
         truth=truth,
-    ).states
-
-
-_COMPARE_BLOCK = 16
-"""Runs compared with the truth together (the comparison is per epoch: one numpy pass over the
-block's epochs costs about what one run's costs, so its fixed overhead is paid once per block)."""
-
-
-def _compare_block(
-    job: MonteCarloJob, truth: TruthSamples, states: list[NavigatorStates], out: FloatArray
-) -> None:
-    """Write the errors of consecutive runs into ``out`` (runs, n_outputs, n_time)."""
-    n_t = job.n_instants
-    time_s = np.tile(truth.index * (1.0 / job.trajectory.sensor_rate), len(states))
-    errors, _ = navigation_errors(
-        truth.repeated(len(states)),
-        job.trajectory.earth,
-        NavigatorStates.concatenate(states),
-        time_s,
     )
     for k, name in enumerate(OUTPUT_NAMES):
-        out[:, k, :] = errors[name].reshape(len(states), n_t)
+        out[k] = res.errors[name]
 
 
 def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -> MonteCarloChunk:
@@ -379,12 +358,8 @@ def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -
         job.trajectory.sensor_rate, job.algorithm, job.nav_rate, job.output_rate
     )
     truth = truth_samples(job.trajectory, spn, npo)  # the same for every run of the job
-    block: list[NavigatorStates] = []
     for j, i in enumerate(range(int(i0), int(i1))):
-        block.append(_one_run(job, i, truth))
-        if len(block) == _COMPARE_BLOCK or i == int(i1) - 1:
-            _compare_block(job, truth, block, data[j + 1 - len(block) : j + 1])
-            block = []
+        _one_run(job, i, truth, data[j])
     mean = data.mean(axis=0)
     m2 = ((data - mean) ** 2).sum(axis=0)
     return MonteCarloChunk(

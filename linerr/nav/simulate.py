@@ -485,7 +485,7 @@ def simulate(
 
 @dataclass(frozen=True)
 class NavigatorStates:
-    """The navigator's state at the output epochs (one run, or many runs one after another).
+    """The navigator's state at the output epochs of one run.
 
     Attributes
     ----------
@@ -503,16 +503,6 @@ class NavigatorStates:
     v_c: FloatArray
     C_e_c: FloatArray
     alt: FloatArray
-
-    @classmethod
-    def concatenate(cls, runs: Sequence[NavigatorStates]) -> NavigatorStates:
-        """The states of several runs one after another along the first axis."""
-        return cls(
-            q_cb=np.concatenate([r.q_cb for r in runs]),
-            v_c=np.concatenate([r.v_c for r in runs]),
-            C_e_c=np.concatenate([r.C_e_c for r in runs]),
-            alt=np.concatenate([r.alt for r in runs]),
-        )
 
 
 @dataclass(frozen=True)
@@ -565,9 +555,7 @@ def navigate(
 ) -> NavigatedRun:
     """Corrupt the increments and run the navigator: :func:`simulate` without the comparison.
 
-    Parameters are those of :func:`simulate`. A Monte Carlo navigates its runs one by one and
-    compares them with the truth together (:func:`navigation_errors` on the runs' states one
-    after another), the same numbers as run by run.
+    Parameters are those of :func:`simulate`, which is this and :func:`navigation_errors`.
 
     Returns
     -------
@@ -711,8 +699,7 @@ def navigation_errors(
     Parameters
     ----------
     truth : TruthSamples
-        The truth at the same epochs (for several runs one after another: its arrays repeated,
-        :meth:`TruthSamples.repeated`).
+        The truth at the same epochs.
     earth : EarthModel
     states : NavigatorStates
         The navigator at those epochs.

@@ -12,7 +12,7 @@ recomputing the truth's ECEF position and frames run after run.
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -70,31 +70,6 @@ class TruthSamples:
     quat_nb: FloatArray
     r_ecef: FloatArray
     C_e_n: FloatArray
-
-    def repeated(self, runs: int) -> TruthSamples:
-        """These samples one after another ``runs`` times (to compare many runs at once).
-
-        The per-epoch arrays (``index`` to ``C_e_n``) are tiled along their first axis;
-        ``alt_nav`` and the counts stay those of one run.
-        """
-
-        def tile(a: np.ndarray) -> np.ndarray:
-            out = np.tile(a, (runs,) + (1,) * (a.ndim - 1))
-            out.flags.writeable = False  # as the samples themselves (one array type everywhere)
-            return out
-
-        return replace(
-            self,
-            index=tile(self.index),
-            lat=tile(self.lat),
-            lon=tile(self.lon),
-            alt=tile(self.alt),
-            vel_n=tile(self.vel_n),
-            euler=tile(self.euler),
-            quat_nb=tile(self.quat_nb),
-            r_ecef=tile(self.r_ecef),
-            C_e_n=tile(self.C_e_n),
-        )
 
     def check_matches(self, n_samples: int, steps_per_nav: int, navs_per_output: int) -> None:
         """Raise unless these samples belong to a run of this length and these rates.

@@ -11,7 +11,7 @@ from linerr.earth import THESIS_EARTH
 from linerr.errors import LinerrError
 from linerr.frames import C_e_n
 from linerr.nav import OUTPUT_NAMES, make_job, run_chunk, run_seed, simulate
-from linerr.nav.simulate import NavigatorStates, navigate, navigation_errors, prepare_draw
+from linerr.nav.simulate import prepare_draw
 from linerr.nav.truth import truth_samples
 from linerr.sensors import load_sensor_set
 from tests.nav.synthetic import stationary_trajectory
@@ -33,16 +33,6 @@ def test_samples_are_the_trajectory_at_the_epochs(trajectory: Any) -> None:
     r = THESIS_EARTH.geodetic_to_ecef(t.lat, t.lon, t.alt)
     assert np.array_equal(t.r_ecef, r)
     assert np.array_equal(t.C_e_n, C_e_n(t.lat, t.lon))
-
-
-def test_repeated_tiles_the_epochs_only(trajectory: Any) -> None:
-    t = truth_samples(trajectory, 10, 5)
-    r = t.repeated(3)
-    assert r.C_e_n.shape == (3 * 61, 3, 3)
-    assert np.array_equal(r.quat_nb[122:], t.quat_nb)
-    assert np.array_equal(r.index[61:122], t.index)
-    assert r.alt_nav is t.alt_nav
-    assert r.n_samples == t.n_samples
 
 
 def test_given_samples_change_nothing_and_must_match(trajectory: Any) -> None:
@@ -67,29 +57,7 @@ def test_given_samples_change_nothing_and_must_match(trajectory: Any) -> None:
         truth_samples(trajectory, 0, 5)
 
 
-def test_runs_compared_together_equal_runs_compared_alone(trajectory: Any) -> None:
-    sset = load_sensor_set("thesis-laser")
-    truth = truth_samples(trajectory, 10, 5)
-    runs = [
-        navigate(trajectory, sset, mode="random", rng=np.random.default_rng(s), truth=truth)
-        for s in (1, 2, 3)
-    ]
-    together, _ = navigation_errors(
-        truth.repeated(3),
-        THESIS_EARTH,
-        NavigatorStates.concatenate([r.states for r in runs]),
-        np.tile(runs[0].time_s, 3),
-    )
-    for i, run in enumerate(runs):
-        alone, _ = navigation_errors(truth, THESIS_EARTH, run.states, run.time_s)
-        for name in OUTPUT_NAMES:
-            assert np.array_equal(
-                together[name][61 * i : 61 * (i + 1)], alone[name], equal_nan=True
-            )
-
-
-def test_a_chunk_across_comparison_blocks_is_the_simulator_run_by_run(trajectory: Any) -> None:
-    # 37 runs: two full blocks of 16 and a last one of 5
+def test_a_chunk_with_shared_samples_is_the_simulator_run_by_run(trajectory: Any) -> None:
     sset = load_sensor_set("thesis-laser")
     job = make_job(trajectory, sset, seed=9)
     chunk = run_chunk(job, 4, 41)
