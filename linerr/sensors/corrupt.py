@@ -168,7 +168,9 @@ def _as_increments(arr: ArrayLike, label: str) -> Array:
     out = np.asarray(arr, dtype=np.float64)
     if out.ndim != 2 or out.shape[1] != 3:
         raise LinerrError(f"{label}: expected an (N, 3) array, got shape {out.shape}")
-    if not np.all(np.isfinite(out)):
+    # a finite sum has only finite terms (a NaN or inf makes it NaN or inf); only a sum that is
+    # not finite (a bad value, or an overflow of huge ones) needs the element-wise look
+    if not math.isfinite(float(out.sum())) and not np.all(np.isfinite(out)):
         raise LinerrError(f"{label}: contains NaN or infinite values")
     return out
 

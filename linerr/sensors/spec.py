@@ -16,6 +16,7 @@ patterns (``*.bias``, ``gyro.*.x``). Axes are linerr body axes x forward, y righ
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -421,37 +422,37 @@ class SourceSpec:
         object.__setattr__(self, "kind", spec.kind)
         object.__setattr__(self, "si_unit", spec.si_unit)
 
-    @property
+    @functools.cached_property  # immutable source: derived once (a Monte Carlo asks per run)
     def spec(self) -> TermSpec:
         """The :class:`TermSpec` of this source."""
         return TERMS[self.prefix]
 
-    @property
+    @functools.cached_property
     def sensor(self) -> str:
         """``"gyro"`` or ``"accel"``."""
         return self.name.split(".")[0]
 
-    @property
+    @functools.cached_property
     def term(self) -> str:
         """Term name (``"bias"``)."""
         return self.name.split(".")[1]
 
-    @property
+    @functools.cached_property
     def axes(self) -> str:
         """Axis key (``"x"`` or a pair ``"xy"``)."""
         return self.name.split(".")[2]
 
-    @property
+    @functools.cached_property
     def prefix(self) -> str:
         """``"<sensor>.<term>"``."""
         return self.name.rsplit(".", 1)[0]
 
-    @property
+    @functools.cached_property
     def axis(self) -> int:
         """Index of the output axis the source acts on."""
         return AXES.index(self.axes[0])
 
-    @property
+    @functools.cached_property
     def partner(self) -> int | None:
         """Index of the input axis of a pair term, None for a single-axis term."""
         return AXES.index(self.axes[1]) if len(self.axes) == 2 else None
