@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["cross", "modal_sum", "rotate_by_rotvec"]
+__all__ = ["cross", "modal_sum", "mode_recursion", "rotate_by_rotvec", "station_increments"]
 
 FloatArray = NDArray[np.float64]
 
@@ -120,3 +120,270 @@ def modal_sum(
             u_d[k, iu] += cu * eta_dot[k, j]
             u_dd[k, iu] += cu * eta_ddot[k, j]
     return beta, beta_d, u, u_d, u_dd
+
+
+@njit(cache=True, nogil=True)
+def mode_recursion(
+    loads: FloatArray,
+    load_index: NDArray[np.intp],
+    load_coef: FloatArray,
+    n_terms: NDArray[np.intp],
+    A: FloatArray,
+    B: FloatArray,
+    C: FloatArray,
+    D: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """Every mode's sampled state space, run from rest on its modal force, in one pass.
+
+    Mode ``j``'s force is ``Q[k] = sum_i load_coef[j, i] * loads[load_index[j, i], k]`` over
+    its first ``n_terms[j]`` terms, added in that order (from 0); its discrete system
+    ``x[k+1] = A[j] x[k] + B[j] Q[k]``, ``y[k] = C[j] x[k] + D[j] Q[k]`` starts at ``x[0] = 0``.
+
+    Parameters
+    ----------
+    loads : ndarray, shape (n_loads, n)
+        Load inputs on the grid (m/s^2 and rad/s^2).
+    load_index : ndarray of intp, shape (n_modes, n_max)
+        Rows of ``loads`` forcing each mode.
+    load_coef : ndarray, shape (n_modes, n_max)
+        Their coefficients (1 and m).
+    n_terms : ndarray of intp, shape (n_modes,)
+        Terms used per mode.
+    A, B, C, D : ndarray, shapes (n_modes, 2, 2), (n_modes, 2), (n_modes, 3, 2), (n_modes, 3)
+        The discrete systems (one input, outputs eta, eta_dot, eta_ddot).
+
+    Returns
+    -------
+    eta, eta_dot, eta_ddot : ndarray, shape (n, n_modes)
+        m, m/s, m/s^2.
+    """
+    n = loads.shape[1]
+    nm = A.shape[0]
+    eta = np.empty((n, nm))
+    eta_d = np.empty((n, nm))
+    eta_dd = np.empty((n, nm))
+    x0 = np.zeros(nm)
+    x1 = np.zeros(nm)
+    for k in range(n):
+        for j in range(nm):
+            q = 0.0
+            for i in range(n_terms[j]):
+                q += load_coef[j, i] * loads[load_index[j, i], k]
+            s0 = x0[j]
+            s1 = x1[j]
+            eta[k, j] = C[j, 0, 0] * s0 + C[j, 0, 1] * s1 + D[j, 0] * q
+            eta_d[k, j] = C[j, 1, 0] * s0 + C[j, 1, 1] * s1 + D[j, 1] * q
+            eta_dd[k, j] = C[j, 2, 0] * s0 + C[j, 2, 1] * s1 + D[j, 2] * q
+            x0[j] = A[j, 0, 0] * s0 + A[j, 0, 1] * s1 + B[j, 0] * q
+            x1[j] = A[j, 1, 0] * s0 + A[j, 1, 1] * s1 + B[j, 1] * q
+    return eta, eta_d, eta_dd
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _cr(
+    a0: float, a1: float, a2: float, b0: float, b1: float, b2: float
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _rot(
+    v0: float, v1: float, v2: float, x0: float, x1: float, x2: float
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    th = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    if th < 1e-8:
+        a = 1.0 - th * th / 6.0
+        b = 0.5 - th * th / 24.0
+    else:
+        a = math.sin(th) / th
+        b = (1.0 - math.cos(th)) / (th * th)
+    c0 = v1 * x2 - v2 * x1
+    c1 = v2 * x0 - v0 * x2
+    c2 = v0 * x1 - v1 * x0
+    d0 = v1 * c2 - v2 * c1
+    d1 = v2 * c0 - v0 * c2
+    d2 = v0 * c1 - v1 * c0
+    return x0 + a * c0 + b * d0, x1 + a * c1 + b * d1, x2 + a * c2 + b * d2
+
+
+@njit(cache=True, nogil=True)
+def _integrands(
+    k: int,
+    eta: FloatArray,
+    eta_dot: FloatArray,
+    eta_ddot: FloatArray,
+    rot_axis: NDArray[np.intp],
+    rot_coef: FloatArray,
+    disp_axis: NDArray[np.intp],
+    disp_coef: FloatArray,
+    w: FloatArray,
+    alpha: FloatArray,
+    f: FloatArray,
+    r0: FloatArray,
+    kinematic: bool,
+    mot: FloatArray,
+    out: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Motion (``mot``: beta, beta_dot, u, u_dot, u_ddot) and the increment integrands
+    (``out``: g1, a1, g2, a2) at fine point ``k``, in :func:`sensor_increments`' order."""
+    for i in range(15):
+        mot[i] = 0.0
+    for j in range(eta.shape[1]):
+        ia = rot_axis[j]
+        iu = disp_axis[j]
+        cb = rot_coef[j]
+        cu = disp_coef[j]
+        mot[ia] += cb * eta[k, j]
+        mot[3 + ia] += cb * eta_dot[k, j]
+        mot[6 + iu] += cu * eta[k, j]
+        mot[9 + iu] += cu * eta_dot[k, j]
+        mot[12 + iu] += cu * eta_ddot[k, j]
+    b0, b1, b2 = mot[0], mot[1], mot[2]
+    bd0, bd1, bd2 = mot[3], mot[4], mot[5]
+    u0, u1, u2 = mot[6], mot[7], mot[8]
+    ud0, ud1, ud2 = mot[9], mot[10], mot[11]
+    udd0, udd1, udd2 = mot[12], mot[13], mot[14]
+    w0, w1, w2 = w[k, 0], w[k, 1], w[k, 2]
+    al0, al1, al2 = alpha[k, 0], alpha[k, 1], alpha[k, 2]
+    f0, f1, f2 = f[k, 0], f[k, 1], f[k, 2]
+    # lev_rigid = alpha x r0 + w x (w x r0)
+    p0, p1, p2 = _cr(al0, al1, al2, r0[0], r0[1], r0[2])
+    q0, q1, q2 = _cr(w0, w1, w2, r0[0], r0[1], r0[2])
+    q0, q1, q2 = _cr(w0, w1, w2, q0, q1, q2)
+    lr0, lr1, lr2 = p0 + q0, p1 + q1, p2 + q2
+    # lev_flex = alpha x u + w x (w x u) + 2 w x u_dot
+    p0, p1, p2 = _cr(al0, al1, al2, u0, u1, u2)
+    q0, q1, q2 = _cr(w0, w1, w2, u0, u1, u2)
+    q0, q1, q2 = _cr(w0, w1, w2, q0, q1, q2)
+    s0, s1, s2 = _cr(w0, w1, w2, ud0, ud1, ud2)
+    lf0 = (p0 + q0) + 2.0 * s0
+    lf1 = (p1 + q1) + 2.0 * s1
+    lf2 = (p2 + q2) + 2.0 * s2
+    a10, a11, a12 = lr0 + lf0, lr1 + lf1, lr2 + lf2
+    g10, g11, g12 = 0.0, 0.0, 0.0
+    g20, g21, g22 = 0.0, 0.0, 0.0
+    a20, a21, a22 = 0.0, 0.0, 0.0
+    if kinematic:
+        c0, c1, c2 = _cr(b0, b1, b2, w0, w1, w2)
+        g10, g11, g12 = -c0, -c1, -c2
+        c0, c1, c2 = _cr(b0, b1, b2, f0 + lr0, f1 + lr1, f2 + lr2)
+        a10, a11, a12 = a10 - c0, a11 - c1, a12 - c2
+        # the instrument axes turned by -beta
+        n0, n1, n2 = -b0, -b1, -b2
+        r_0, r_1, r_2 = _rot(n0, n1, n2, w0, w1, w2)
+        c0, c1, c2 = _cr(b0, b1, b2, bd0, bd1, bd2)
+        ws0 = (r_0 + bd0) - 0.5 * c0
+        ws1 = (r_1 + bd1) - 0.5 * c1
+        ws2 = (r_2 + bd2) - 0.5 * c2
+        fs0, fs1, fs2 = _rot(
+            n0,
+            n1,
+            n2,
+            ((f0 + lr0) + lf0) + udd0,
+            ((f1 + lr1) + lf1) + udd1,
+            ((f2 + lr2) + lf2) + udd2,
+        )
+        g20 = ((ws0 - w0) - bd0) - g10
+        g21 = ((ws1 - w1) - bd1) - g11
+        g22 = ((ws2 - w2) - bd2) - g12
+        a20 = ((fs0 - f0) - udd0) - a10
+        a21 = ((fs1 - f1) - udd1) - a11
+        a22 = ((fs2 - f2) - udd2) - a12
+    out[0], out[1], out[2] = g10, g11, g12
+    out[3], out[4], out[5] = a10, a11, a12
+    out[6], out[7], out[8] = g20, g21, g22
+    out[9], out[10], out[11] = a20, a21, a22
+
+
+@njit(cache=True, nogil=True)
+def station_increments(
+    eta: FloatArray,
+    eta_dot: FloatArray,
+    eta_ddot: FloatArray,
+    rot_axis: NDArray[np.intp],
+    rot_coef: FloatArray,
+    disp_axis: NDArray[np.intp],
+    disp_coef: FloatArray,
+    w: FloatArray,
+    alpha: FloatArray,
+    f: FloatArray,
+    r0: FloatArray,
+    weights: FloatArray,
+    kinematic: bool,
+) -> tuple[
+    FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
+]:  # pragma: no cover - compiled
+    """The increments of ``linerr.structure.response.sensor_increments`` in one pass.
+
+    Point by point the same operations, in the same order, as the array expressions of
+    ``sensor_motion`` and ``sensor_increments`` (the motion of :func:`modal_sum`, the cross
+    products of :func:`cross`, the rotation of :func:`rotate_by_rotvec`), without their
+    (n_time, 3) temporaries; each sensor interval's integrals are the Simpson sums
+    ``sum_q weights[q] * y[i m + q]`` over its ``m + 1`` fine points, added in ``q`` order.
+
+    Parameters
+    ----------
+    eta, eta_dot, eta_ddot : ndarray, shape (n_time, n_modes)
+        Modal coordinates (m, m/s, m/s^2), ``n_time = N m + 1``.
+    rot_axis, rot_coef, disp_axis, disp_coef : ndarray, shape (n_modes,)
+        Per mode: the rotation axis and slope (1/m), the displacement axis and shape value.
+    w, alpha, f : ndarray, shape (n_time, 3)
+        Rigid body rate (rad/s), angular acceleration (rad/s^2), specific force (m/s^2).
+    r0 : ndarray, shape (3,)
+        Rigid lever arm, m.
+    weights : ndarray, shape (m + 1,)
+        Simpson weights of one interval, s.
+    kinematic : bool
+        Kinematic coupling (else additive: no second-order part).
+
+    Returns
+    -------
+    dtheta_first, dv_first, dtheta_second, dv_second : ndarray, shape (N, 3)
+        rad, m/s.
+    beta, u, u_dot : ndarray, shape (N + 1, 3)
+        At the sensor instants: rad, m, m/s.
+    """
+    m = weights.shape[0] - 1
+    n = (eta.shape[0] - 1) // m
+    dth1 = np.empty((n, 3))
+    dv1 = np.empty((n, 3))
+    dth2 = np.zeros((n, 3))
+    dv2 = np.zeros((n, 3))
+    beta_s = np.empty((n + 1, 3))
+    u_s = np.empty((n + 1, 3))
+    ud_s = np.empty((n + 1, 3))
+    mot = np.empty(15)
+    y = np.empty(12)
+    first = np.empty(12)  # integrands at an interval's first point (the last one's end)
+    acc = np.empty(12)
+    _integrands(
+        0, eta, eta_dot, eta_ddot, rot_axis, rot_coef, disp_axis, disp_coef, w, alpha, f, r0,
+        kinematic, mot, first,
+    )  # fmt: skip
+    for c in range(3):
+        beta_s[0, c] = mot[c]
+        u_s[0, c] = mot[6 + c]
+        ud_s[0, c] = mot[9 + c]
+    for i in range(n):
+        for c in range(12):
+            acc[c] = weights[0] * first[c]
+        for q in range(1, m + 1):
+            _integrands(
+                i * m + q, eta, eta_dot, eta_ddot, rot_axis, rot_coef, disp_axis, disp_coef,
+                w, alpha, f, r0, kinematic, mot, y,
+            )  # fmt: skip
+            wq = weights[q]
+            for c in range(12):
+                acc[c] += wq * y[c]
+        for c in range(12):
+            first[c] = y[c]
+        for c in range(3):
+            beta_s[i + 1, c] = mot[c]
+            u_s[i + 1, c] = mot[6 + c]
+            ud_s[i + 1, c] = mot[9 + c]
+            dth1[i, c] = (beta_s[i + 1, c] - beta_s[i, c]) + acc[c]
+            dv1[i, c] = (ud_s[i + 1, c] - ud_s[i, c]) + acc[3 + c]
+            if kinematic:
+                dth2[i, c] = acc[6 + c]
+                dv2[i, c] = acc[9 + c]
+    return dth1, dv1, dth2, dv2, beta_s, u_s, ud_s

@@ -4,8 +4,8 @@
    its start trim, whose static 1-g shape belongs to the installation alignment) and the body
    angular accelerations, on a fine grid of ``substeps`` points per sensor interval.
 2. Each mode's python-control state space is sampled with a first-order hold at the fine step
-   (exact for a piecewise-linear modal force) and run as a recursive filter, giving ``eta``,
-   ``eta_dot`` and ``eta_ddot`` on the fine grid.
+   (exact for a piecewise-linear modal force) and run as its state-space recursion (every mode
+   in one compiled pass), giving ``eta``, ``eta_dot`` and ``eta_ddot`` on the fine grid.
 3. At a station the modes give the instrument frame's rotation relative to the body
    ``beta = (0, sum slope*eta [long], -sum slope*eta [lat])`` and its displacement
    ``u = (0, sum phi*eta [lat], sum phi*eta [long])`` (body axes, FRD).
@@ -19,7 +19,8 @@
    drops ``C_s_b`` and the ``beta x beta_dot`` term.
 5. Increments: the exact rigid increments of the trajectory plus ``Delta beta`` and
    ``Delta u_dot`` (exact, from the samples) plus the Simpson integral over the fine grid of the
-   remaining (product) terms.
+   remaining (product) terms, point by point in one compiled pass
+   (:func:`linerr.structure._kernels.station_increments`).
 """
 
 from __future__ import annotations
@@ -30,11 +31,16 @@ from typing import Any
 
 import control
 import numpy as np
-import scipy.signal
 from numpy.typing import NDArray
 
 from linerr.errors import LinerrError
-from linerr.structure._kernels import cross, modal_sum, rotate_by_rotvec
+from linerr.structure._kernels import (
+    cross,
+    modal_sum,
+    mode_recursion,
+    rotate_by_rotvec,
+    station_increments,
+)
 from linerr.structure.modes import (
     DEFAULT_STRUCTURE,
     ModeSpec,
@@ -67,7 +73,23 @@ _DIFF_STEP = 1e-4  # s, central-difference step for the angular acceleration
 
 
 def _readonly(a: Any) -> FloatArray:
+    """A read-only float array: ``a`` itself when it already is one that owns its data (built
+    here and frozen: nothing else can write to it), else a frozen copy."""
+    if (
+        isinstance(a, np.ndarray)
+        and a.dtype == np.float64
+        and a.flags.owndata
+        and not a.flags.writeable
+    ):
+        return a
     arr = np.array(a, dtype=float)
+    arr.flags.writeable = False
+    return arr
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    """``a`` (an array made here) made read-only in place, so that :func:`_readonly` keeps it."""
+    arr = a if a.flags.owndata else a.copy()
     arr.flags.writeable = False
     return arr
 
@@ -117,11 +139,33 @@ class ModalResponse:
         return (self.time.shape[0] - 1) // self.substeps
 
 
+def _sampled_modes(modes: tuple[ModeSpec, ...], h: float) -> tuple[FloatArray, ...]:
+    """Every mode's python-control state space sampled with a first-order hold at ``h`` s.
+
+    Returns
+    -------
+    A, B, C, D : ndarray, shapes (n_modes, 2, 2), (n_modes, 2), (n_modes, 3, 2), (n_modes, 3)
+    """
+    nm = len(modes)
+    A = np.empty((nm, 2, 2))
+    B = np.empty((nm, 2))
+    C = np.empty((nm, 3, 2))
+    D = np.empty((nm, 3))
+    for j, mode in enumerate(modes):
+        sysd = control.sample_system(mode_system(mode), h, method="foh")
+        A[j] = np.asarray(sysd.A, dtype=float)
+        B[j] = np.asarray(sysd.B, dtype=float)[:, 0]
+        C[j] = np.asarray(sysd.C, dtype=float)
+        D[j] = np.asarray(sysd.D, dtype=float)[:, 0]
+    return A, B, C, D
+
+
 def run_mode(mode: ModeSpec, force: FloatArray, h: float) -> FloatArray:
     """Response of one mode at rest at t = 0 to a modal force sampled every ``h`` s.
 
     First-order hold (exact for a force linear between the samples) through python-control's
-    :func:`control.sample_system`, run by :func:`scipy.signal.lfilter`.
+    :func:`control.sample_system`, run as the discrete state-space recursion
+    (:func:`linerr.structure._kernels.mode_recursion`).
 
     Parameters
     ----------
@@ -136,13 +180,12 @@ def run_mode(mode: ModeSpec, force: FloatArray, h: float) -> FloatArray:
     ndarray, shape (n, 3)
         ``eta``, ``eta_dot``, ``eta_ddot``.
     """
-    sysd = control.sample_system(mode_system(mode), h, method="foh")
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sysd.A, sysd.B, sysd.C, sysd.D))
-    out = np.empty((force.shape[0], 3))
-    for i in range(3):
-        b, a = scipy.signal.ss2tf(A, B, C[i : i + 1, :], D[i : i + 1, :])
-        out[:, i] = scipy.signal.lfilter(np.ravel(b), a, force)
-    return out
+    A, B, C, D = _sampled_modes((mode,), h)
+    q = np.ascontiguousarray(np.asarray(force, dtype=float).reshape(1, -1))
+    eta, eta_d, eta_dd = mode_recursion(
+        q, np.zeros((1, 1), dtype=np.intp), np.ones((1, 1)), np.ones(1, dtype=np.intp), A, B, C, D
+    )
+    return np.concatenate([eta, eta_d, eta_dd], axis=1)
 
 
 def _truth_rates(trajectory: Any, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -215,30 +258,59 @@ def modal_response(
         "q_dot": alpha[:, 1] - alpha[0, 1],
         "r_dot": alpha[:, 2] - alpha[0, 2],
     }
+    # every mode's force Q = sum coef * load (in the coefficients' order) and its recursion,
+    # in one compiled pass over the grid
+    keys = list(loads)
     nm = len(spec.modes)
-    eta = np.zeros((t.shape[0], nm))
-    eta_d = np.zeros_like(eta)
-    eta_dd = np.zeros_like(eta)
-    for j, mode in enumerate(spec.modes):
-        coef = modal_force_coefficients(spec, mode)
-        Q = np.zeros(t.shape[0])
-        for key, c in coef.items():
-            Q += c * loads[key]
-        y = run_mode(mode, Q, h)
-        eta[:, j], eta_d[:, j], eta_dd[:, j] = y[:, 0], y[:, 1], y[:, 2]
+    coefs = [modal_force_coefficients(spec, mode) for mode in spec.modes]
+    width = max((len(c) for c in coefs), default=0)
+    load_index = np.zeros((nm, max(width, 1)), dtype=np.intp)
+    load_coef = np.zeros((nm, max(width, 1)))
+    n_terms = np.zeros(nm, dtype=np.intp)
+    for j, coef in enumerate(coefs):
+        n_terms[j] = len(coef)
+        for i, (key, c) in enumerate(coef.items()):
+            load_index[j, i] = keys.index(key)
+            load_coef[j, i] = c
+    A, B, C, D = _sampled_modes(spec.modes, h)
+    stacked = np.empty((len(keys), t.shape[0]))
+    for i, key in enumerate(keys):
+        stacked[i] = loads[key]
+    eta, eta_d, eta_dd = mode_recursion(stacked, load_index, load_coef, n_terms, A, B, C, D)
     return ModalResponse(
         spec=spec,
         sensor_rate=rate,
         substeps=substeps,
-        time=t,
-        eta=eta,
-        eta_dot=eta_d,
-        eta_ddot=eta_dd,
-        loads=loads,
-        omega_b=w,
-        alpha_b=alpha,
-        f_b=f,
+        time=_frozen(t),
+        eta=_frozen(eta),
+        eta_dot=_frozen(eta_d),
+        eta_ddot=_frozen(eta_dd),
+        loads={k: _frozen(v) for k, v in loads.items()},
+        omega_b=_frozen(w),
+        alpha_b=_frozen(alpha),
+        f_b=_frozen(f),
     )
+
+
+def _station_coefficients(
+    spec: StructureSpec, x: float
+) -> tuple[NDArray[np.intp], FloatArray, NDArray[np.intp], FloatArray]:
+    """Per mode at station ``x`` (m): rotation axis and coefficient (slope, 1/m), displacement
+    axis and coefficient (shape value)."""
+    nm = len(spec.modes)
+    rot_axis = np.empty(nm, dtype=np.intp)
+    disp_axis = np.empty(nm, dtype=np.intp)
+    rot_coef = np.empty(nm)
+    disp_coef = np.empty(nm)
+    for j, mode in enumerate(spec.modes):
+        phi, slope = spec.shape_at(mode, x)
+        if mode.plane == "longitudinal":
+            ia, sa, iu = 1, 1.0, 2  # pitch slope: theta_y = +d w / d station
+        else:
+            ia, sa, iu = 2, -1.0, 1  # yaw slope: psi = -d v / d station
+        rot_axis[j], rot_coef[j] = ia, sa * slope
+        disp_axis[j], disp_coef[j] = iu, phi
+    return rot_axis, rot_coef, disp_axis, disp_coef
 
 
 def sensor_motion(
@@ -261,19 +333,7 @@ def sensor_motion(
     """
     spec = response.spec
     x = spec.check_station(station)
-    nm = len(spec.modes)
-    rot_axis = np.empty(nm, dtype=np.intp)
-    disp_axis = np.empty(nm, dtype=np.intp)
-    rot_coef = np.empty(nm)
-    disp_coef = np.empty(nm)
-    for j, mode in enumerate(spec.modes):
-        phi, slope = spec.shape_at(mode, x)
-        if mode.plane == "longitudinal":
-            ia, sa, iu = 1, 1.0, 2  # pitch slope: theta_y = +d w / d station
-        else:
-            ia, sa, iu = 2, -1.0, 1  # yaw slope: psi = -d v / d station
-        rot_axis[j], rot_coef[j] = ia, sa * slope
-        disp_axis[j], disp_coef[j] = iu, phi
+    rot_axis, rot_coef, disp_axis, disp_coef = _station_coefficients(spec, x)
     return modal_sum(
         np.ascontiguousarray(response.eta),
         np.ascontiguousarray(response.eta_dot),
@@ -285,13 +345,19 @@ def sensor_motion(
     )
 
 
-def _simpson(y: FloatArray, m: int, h: float) -> FloatArray:
-    """Composite Simpson integral over each block of m fine steps; y (N*m+1, 3) -> (N, 3)."""
-    n = (y.shape[0] - 1) // m
+def _simpson_weights(m: int, h: float) -> FloatArray:
+    """Composite Simpson weights of one block of ``m`` (even) fine steps of ``h`` s, (m+1,)."""
     w = np.ones(m + 1)
     w[1:-1:2] = 4.0
     w[2:-1:2] = 2.0
     w *= h / 3.0
+    return w
+
+
+def _simpson(y: FloatArray, m: int, h: float) -> FloatArray:
+    """Composite Simpson integral over each block of m fine steps; y (N*m+1, 3) -> (N, 3)."""
+    n = (y.shape[0] - 1) // m
+    w = _simpson_weights(m, h)
     idx = np.arange(n)[:, None] * m + np.arange(m + 1)[None, :]
     out: FloatArray = np.einsum("nk,nkj->nj", np.broadcast_to(w, idx.shape), y[idx])
     return out
@@ -399,45 +465,37 @@ def sensor_increments(
     x = spec.check_station(station)
     m = response.substeps
     h = 1.0 / (response.sensor_rate * m)
-    beta, beta_d, u, u_d, u_dd = sensor_motion(response, x)
-    w, alpha, f = response.omega_b, response.alpha_b, response.f_b
+    rot_axis, rot_coef, disp_axis, disp_coef = _station_coefficients(spec, x)
     r0 = np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else np.zeros(3)
-    # first-order in eta (and the rigid lever arm, exact as it is): integrands without the
-    # exactly-integrated beta_dot and u_ddot
-    lev_rigid = cross(alpha, r0) + cross(w, cross(w, r0))
-    lev_flex = cross(alpha, u) + cross(w, cross(w, u)) + 2.0 * cross(w, u_d)
-    g1 = np.zeros_like(w)
-    a1 = lev_rigid + lev_flex
-    if coupling == "kinematic":
-        g1 = -cross(beta, w)
-        a1 = a1 - cross(beta, f + lev_rigid)
-    idx = np.arange(0, beta.shape[0], m)
-    dth1 = np.diff(beta[idx], axis=0) + _simpson(g1, m, h)
-    dv1 = np.diff(u_d[idx], axis=0) + _simpson(a1, m, h)
-    # second order: the exact sensed quantities minus rigid minus first order
-    if coupling == "kinematic":
-        # the instrument axes turned by -beta (Rodrigues on the vectors, compiled)
-        nb = np.ascontiguousarray(-beta)
-        w_s = rotate_by_rotvec(nb, np.ascontiguousarray(w)) + beta_d - 0.5 * cross(beta, beta_d)
-        full = f + lev_rigid + lev_flex + u_dd
-        f_s = rotate_by_rotvec(nb, np.ascontiguousarray(full))
-        g2 = w_s - w - beta_d - g1
-        a2 = f_s - f - u_dd - a1
-        dth2 = _simpson(g2, m, h)
-        dv2 = _simpson(a2, m, h)
-    else:
-        dth2 = np.zeros_like(dth1)
-        dv2 = np.zeros_like(dv1)
+    # the integrands of the module docstring (step 5) and their Simpson sums, point by point
+    # in one compiled pass: first order in eta (and the rigid lever arm, exact as it is)
+    # without the exactly-integrated beta_dot and u_ddot; second order = the exact sensed
+    # quantities (instrument axes turned by -beta, Rodrigues) minus rigid minus first order
+    dth1, dv1, dth2, dv2, beta_s, u_s, ud_s = station_increments(
+        np.ascontiguousarray(response.eta),
+        np.ascontiguousarray(response.eta_dot),
+        np.ascontiguousarray(response.eta_ddot),
+        rot_axis,
+        rot_coef,
+        disp_axis,
+        disp_coef,
+        np.ascontiguousarray(response.omega_b),
+        np.ascontiguousarray(response.alpha_b),
+        np.ascontiguousarray(response.f_b),
+        r0,
+        _simpson_weights(m, h),
+        coupling == "kinematic",
+    )
     return SensorIncrements(
         station=x,
         coupling=coupling,
-        dtheta_first=dth1,
-        dv_first=dv1,
-        dtheta_second=dth2,
-        dv_second=dv2,
-        beta=beta[idx],
-        u=u[idx],
-        u_dot=u_d[idx],
+        dtheta_first=_frozen(dth1),
+        dv_first=_frozen(dv1),
+        dtheta_second=_frozen(dth2),
+        dv_second=_frozen(dv2),
+        beta=_frozen(beta_s),
+        u=_frozen(u_s),
+        u_dot=_frozen(ud_s),
     )
 
 

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import control
 import numpy as np
+import pytest
+import scipy.signal
 
 from linerr.attitude import dcm_from_rotvec
-from linerr.structure._kernels import cross, modal_sum, rotate_by_rotvec
+from linerr.structure import DEFAULT_STRUCTURE, mode_system
+from linerr.structure._kernels import cross, modal_sum, mode_recursion, rotate_by_rotvec
+from linerr.structure.response import run_mode
 
 
 def test_cross_is_numpy_cross_bit_for_bit() -> None:
@@ -49,3 +54,57 @@ def test_modal_sum_adds_the_modes_in_order() -> None:
     assert np.array_equal(u_dd, ref)
     for unused in (beta_d, u, u_d):  # axis 0 (x) is never a bending axis
         assert not unused[:, 0].any()
+
+
+def _piecewise_linear_force(n: int, h: float, seed: int) -> np.ndarray:
+    """A modal force linear between random knots every 0.05 s (m/s^2), 0 at t = 0 (rest)."""
+    t = np.arange(n) * h
+    knots = np.arange(0.0, t[-1] + 0.05, 0.05)
+    vals = np.random.default_rng(seed).standard_normal(knots.size)
+    vals[0] = 0.0
+    return np.interp(t, knots, vals)
+
+
+@pytest.mark.parametrize("mode", DEFAULT_STRUCTURE.modes, ids=lambda m: m.name)
+def test_mode_recursion_is_the_sampled_system_to_rounding(mode) -> None:
+    """The state-space recursion of the first-order-hold sampled mode against the same
+    discrete system run in extended precision (np.longdouble) and against its transfer-function
+    realization (scipy.signal.ss2tf + lfilter, the previous implementation).
+
+    Measured (default modes, 400 Hz, 10 s): recursion vs extended <= 6.3e-15 of the amplitude;
+    transfer function vs extended up to 2.7e-11 (the polynomial form loses digits)."""
+    h = 1.0 / 400.0  # s
+    n = 4001
+    force = _piecewise_linear_force(n, h, seed=5)
+    sysd = control.sample_system(mode_system(mode), h, method="foh")
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sysd.A, sysd.B, sysd.C, sysd.D))
+    Al, Bl, Cl, Dl = (m.astype(np.longdouble) for m in (A, B[:, 0], C, D[:, 0]))
+    x = np.zeros(2, dtype=np.longdouble)
+    ext = np.empty((n, 3), dtype=np.longdouble)
+    fl = force.astype(np.longdouble)
+    for k in range(n):
+        ext[k] = Cl @ x + Dl * fl[k]
+        x = Al @ x + Bl * fl[k]
+    exact = ext.astype(float)
+    tf = np.empty((n, 3))
+    for i in range(3):
+        b, a = scipy.signal.ss2tf(A, B, C[i : i + 1], D[i : i + 1])
+        tf[:, i] = scipy.signal.lfilter(np.ravel(b), a, force)
+    y = run_mode(mode, force, h)
+    amp = np.max(np.abs(exact), axis=0)  # m, m/s, m/s^2 per unit force
+    assert np.all(np.max(np.abs(y - exact), axis=0) <= 1e-13 * amp)
+    assert np.all(np.max(np.abs(tf - exact), axis=0) <= 1e-10 * amp)
+    # and every mode in one pass (the modal_response kernel) is the same recursion bit for bit
+    eta, eta_d, eta_dd = mode_recursion(
+        np.stack([force, -2.0 * force]),
+        np.array([[1, 0]], dtype=np.intp),
+        np.array([[0.25, 1.0]]),
+        np.array([2], dtype=np.intp),
+        A[None],
+        B[:, 0][None],
+        C[None],
+        D[:, 0][None],
+    )
+    q = 0.25 * (-2.0 * force) + 1.0 * force
+    yq = run_mode(mode, q, h)
+    assert np.array_equal(np.concatenate([eta, eta_d, eta_dd], axis=1), yq)

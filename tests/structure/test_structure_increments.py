@@ -1,0 +1,94 @@
+"""The compiled increments and modal response against their array formulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from linerr.structure import ModalResponse, modal_response, sensor_increments, sensor_motion
+from linerr.structure._kernels import cross, rotate_by_rotvec
+from linerr.structure.response import _simpson
+
+
+def _array_increments(response, x: float, coupling: str, lever_arm: bool) -> dict:
+    """sensor_increments written with (n_time, 3) arrays (the implementation before the
+    compiled pass), from the public motion and the row-wise kernels."""
+    spec = response.spec
+    m = response.substeps
+    h = 1.0 / (response.sensor_rate * m)
+    beta, beta_d, u, u_d, u_dd = sensor_motion(response, x)
+    w, alpha, f = response.omega_b, response.alpha_b, response.f_b
+    r0 = np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else np.zeros(3)
+    lev_rigid = cross(alpha, r0) + cross(w, cross(w, r0))
+    lev_flex = cross(alpha, u) + cross(w, cross(w, u)) + 2.0 * cross(w, u_d)
+    g1 = np.zeros_like(w)
+    a1 = lev_rigid + lev_flex
+    if coupling == "kinematic":
+        g1 = -cross(beta, w)
+        a1 = a1 - cross(beta, f + lev_rigid)
+    idx = np.arange(0, beta.shape[0], m)
+    out = {
+        "dtheta_first": np.diff(beta[idx], axis=0) + _simpson(g1, m, h),
+        "dv_first": np.diff(u_d[idx], axis=0) + _simpson(a1, m, h),
+        "beta": beta[idx],
+        "u": u[idx],
+        "u_dot": u_d[idx],
+    }
+    if coupling == "kinematic":
+        nb = np.ascontiguousarray(-beta)
+        w_s = rotate_by_rotvec(nb, np.ascontiguousarray(w)) + beta_d - 0.5 * cross(beta, beta_d)
+        f_s = rotate_by_rotvec(nb, np.ascontiguousarray(f + lev_rigid + lev_flex + u_dd))
+        out["dtheta_second"] = _simpson(w_s - w - beta_d - g1, m, h)
+        out["dv_second"] = _simpson(f_s - f - u_dd - a1, m, h)
+    else:
+        out["dtheta_second"] = np.zeros_like(out["dtheta_first"])
+        out["dv_second"] = np.zeros_like(out["dv_first"])
+    return out
+
+
+@pytest.fixture(scope="module")
+def short_response(short_mission) -> ModalResponse:
+    return modal_response(short_mission)
+
+
+@pytest.mark.parametrize("coupling", ["kinematic", "additive"])
+@pytest.mark.parametrize(("station", "lever_arm"), [(2.0, True), (10.6, True), (18.0, False)])
+def test_compiled_increments_equal_the_array_formulation(
+    short_response, coupling: str, station: float, lever_arm: bool
+) -> None:
+    """Point by point the same operations in the same order: equal but for the order of the
+    Simpson sums (bit for bit on the machine this was written on)."""
+    inc = sensor_increments(short_response, station, coupling=coupling, lever_arm=lever_arm)
+    ref = _array_increments(short_response, station, coupling, lever_arm)
+    for name, expected in ref.items():
+        got = getattr(inc, name)
+        assert got.shape == expected.shape
+        # a 9-term sum in another order: a few ulp of the largest term (rad, m/s, m)
+        atol = 8 * np.finfo(float).eps * max(float(np.max(np.abs(expected))), 1e-300)
+        np.testing.assert_allclose(got, expected, rtol=0.0, atol=atol, err_msg=name)
+    if coupling == "kinematic":
+        assert np.max(np.abs(inc.dv_second)) > 0.0  # the second-order part is exercised
+
+
+def test_response_arrays_are_read_only_and_callers_arrays_are_copied(short_response) -> None:
+    r = short_response
+    for a in (r.time, r.eta, r.eta_dot, r.eta_ddot, r.omega_b, r.alpha_b, r.f_b, *r.loads.values()):
+        assert not a.flags.writeable
+    mine = np.array(r.eta)  # a caller's writable array: frozen as a copy, the caller's stays
+    other = ModalResponse(
+        spec=r.spec,
+        sensor_rate=r.sensor_rate,
+        substeps=r.substeps,
+        time=r.time,
+        eta=mine,
+        eta_dot=r.eta_dot,
+        eta_ddot=r.eta_ddot,
+        loads=dict(r.loads),
+        omega_b=r.omega_b,
+        alpha_b=r.alpha_b,
+        f_b=r.f_b,
+    )
+    assert mine.flags.writeable
+    assert other.eta is not mine
+    assert np.array_equal(other.eta, mine)
+    assert other.eta_dot is r.eta_dot  # already frozen and owning its data: kept, not copied
