@@ -8,7 +8,14 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["cross", "modal_sum", "mode_recursion", "rotate_by_rotvec", "station_increments"]
+__all__ = [
+    "cross",
+    "grid_derivative",
+    "modal_sum",
+    "mode_recursion",
+    "rotate_by_rotvec",
+    "station_increments",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -132,7 +139,10 @@ def mode_recursion(
     B: FloatArray,
     C: FloatArray,
     D: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray]:  # pragma: no cover - compiled
+    eta: FloatArray,
+    eta_dot: FloatArray,
+    eta_ddot: FloatArray,
+) -> None:  # pragma: no cover - compiled
     """Every mode's sampled state space, run from rest on its modal force, in one pass.
 
     Mode ``j``'s force is ``Q[k] = sum_i load_coef[j, i] * loads[load_index[j, i], k]`` over
@@ -151,32 +161,35 @@ def mode_recursion(
         Terms used per mode.
     A, B, C, D : ndarray, shapes (n_modes, 2, 2), (n_modes, 2), (n_modes, 3, 2), (n_modes, 3)
         The discrete systems (one input, outputs eta, eta_dot, eta_ddot).
-
-    Returns
-    -------
     eta, eta_dot, eta_ddot : ndarray, shape (n, n_modes)
-        m, m/s, m/s^2.
+        Filled with the outputs: m, m/s, m/s^2 (allocated by the caller, so that they are
+        numpy-owned).
     """
     n = loads.shape[1]
     nm = A.shape[0]
-    eta = np.empty((n, nm))
-    eta_d = np.empty((n, nm))
-    eta_dd = np.empty((n, nm))
-    x0 = np.zeros(nm)
-    x1 = np.zeros(nm)
+    # each mode's 15 coefficients in one contiguous row (measured about 3x faster than
+    # indexing A, B, C, D inside the loop)
+    K = np.empty((nm, 15))
+    for j in range(nm):
+        K[j, 0], K[j, 1], K[j, 2], K[j, 3] = A[j, 0, 0], A[j, 0, 1], A[j, 1, 0], A[j, 1, 1]
+        K[j, 4], K[j, 5] = B[j, 0], B[j, 1]
+        K[j, 6], K[j, 7], K[j, 8] = C[j, 0, 0], C[j, 0, 1], C[j, 1, 0]
+        K[j, 9], K[j, 10], K[j, 11] = C[j, 1, 1], C[j, 2, 0], C[j, 2, 1]
+        K[j, 12], K[j, 13], K[j, 14] = D[j, 0], D[j, 1], D[j, 2]
+    x = np.zeros((nm, 2))
     for k in range(n):
         for j in range(nm):
             q = 0.0
             for i in range(n_terms[j]):
                 q += load_coef[j, i] * loads[load_index[j, i], k]
-            s0 = x0[j]
-            s1 = x1[j]
-            eta[k, j] = C[j, 0, 0] * s0 + C[j, 0, 1] * s1 + D[j, 0] * q
-            eta_d[k, j] = C[j, 1, 0] * s0 + C[j, 1, 1] * s1 + D[j, 1] * q
-            eta_dd[k, j] = C[j, 2, 0] * s0 + C[j, 2, 1] * s1 + D[j, 2] * q
-            x0[j] = A[j, 0, 0] * s0 + A[j, 0, 1] * s1 + B[j, 0] * q
-            x1[j] = A[j, 1, 0] * s0 + A[j, 1, 1] * s1 + B[j, 1] * q
-    return eta, eta_d, eta_dd
+            s0 = x[j, 0]
+            s1 = x[j, 1]
+            c = K[j]
+            eta[k, j] = c[6] * s0 + c[7] * s1 + c[12] * q
+            eta_dot[k, j] = c[8] * s0 + c[9] * s1 + c[13] * q
+            eta_ddot[k, j] = c[10] * s0 + c[11] * s1 + c[14] * q
+            x[j, 0] = c[0] * s0 + c[1] * s1 + c[4] * q
+            x[j, 1] = c[2] * s0 + c[3] * s1 + c[5] * q
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -310,9 +323,14 @@ def station_increments(
     r0: FloatArray,
     weights: FloatArray,
     kinematic: bool,
-) -> tuple[
-    FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray
-]:  # pragma: no cover - compiled
+    dth1: FloatArray,
+    dv1: FloatArray,
+    dth2: FloatArray,
+    dv2: FloatArray,
+    beta_s: FloatArray,
+    u_s: FloatArray,
+    ud_s: FloatArray,
+) -> None:  # pragma: no cover - compiled
     """The increments of ``linerr.structure.response.sensor_increments`` in one pass.
 
     Point by point the same operations, in the same order, as the array expressions of
@@ -334,24 +352,14 @@ def station_increments(
     weights : ndarray, shape (m + 1,)
         Simpson weights of one interval, s.
     kinematic : bool
-        Kinematic coupling (else additive: no second-order part).
-
-    Returns
-    -------
-    dtheta_first, dv_first, dtheta_second, dv_second : ndarray, shape (N, 3)
-        rad, m/s.
-    beta, u, u_dot : ndarray, shape (N + 1, 3)
-        At the sensor instants: rad, m, m/s.
+        Kinematic coupling (else additive: no second-order part, zeros).
+    dth1, dv1, dth2, dv2 : ndarray, shape (N, 3)
+        Filled with dtheta_first, dv_first, dtheta_second, dv_second: rad, m/s.
+    beta_s, u_s, ud_s : ndarray, shape (N + 1, 3)
+        Filled with beta, u, u_dot at the sensor instants: rad, m, m/s.
     """
     m = weights.shape[0] - 1
     n = (eta.shape[0] - 1) // m
-    dth1 = np.empty((n, 3))
-    dv1 = np.empty((n, 3))
-    dth2 = np.zeros((n, 3))
-    dv2 = np.zeros((n, 3))
-    beta_s = np.empty((n + 1, 3))
-    u_s = np.empty((n + 1, 3))
-    ud_s = np.empty((n + 1, 3))
     mot = np.empty(15)
     y = np.empty(12)
     first = np.empty(12)  # integrands at an interval's first point (the last one's end)
@@ -383,7 +391,52 @@ def station_increments(
             ud_s[i + 1, c] = mot[9 + c]
             dth1[i, c] = (beta_s[i + 1, c] - beta_s[i, c]) + acc[c]
             dv1[i, c] = (ud_s[i + 1, c] - ud_s[i, c]) + acc[3 + c]
-            if kinematic:
-                dth2[i, c] = acc[6 + c]
-                dv2[i, c] = acc[9 + c]
-    return dth1, dv1, dth2, dv2, beta_s, u_s, ud_s
+            dth2[i, c] = acc[6 + c] if kinematic else 0.0
+            dv2[i, c] = acc[9 + c] if kinematic else 0.0
+
+
+@njit(cache=True, nogil=True)
+def grid_derivative(
+    y: FloatArray, h: float, tol: float, dy: FloatArray, ok: NDArray[np.bool_]
+) -> None:  # pragma: no cover - compiled
+    """Time derivative of uniformly sampled rows by central differences, where they are smooth.
+
+    At point ``k`` the 4th-, 6th- and 8th-order central differences (half-widths 2, 3, 4) are
+    formed; where, in every column, the 4th and 6th and the 6th and 8th orders agree within
+    ``tol``, the 8th-order value is kept (on a smooth signal the differences between orders
+    measure the lower orders' truncation errors, and the 8th order is the most accurate).
+    Elsewhere (a kink within the stencil, whose orders disagree; the four points at each end)
+    ``ok`` is False and ``dy`` is left for the caller to fill.
+
+    Parameters
+    ----------
+    y : ndarray, shape (n, 3)
+        Samples every ``h`` s.
+    h : float
+        Sample step, s.
+    tol : float
+        Agreement required, units of ``y`` per s.
+    dy : ndarray, shape (n, 3)
+        Filled with the derivative where ``ok`` (units of ``y`` per s).
+    ok : ndarray of bool, shape (n,)
+        Filled.
+    """
+    n = y.shape[0]
+    ncol = y.shape[1]
+    for k in range(min(4, n)):
+        ok[k] = False
+        ok[n - 1 - k] = False
+    for k in range(4, n - 4):
+        good = True
+        for c in range(ncol):
+            d1 = y[k + 1, c] - y[k - 1, c]
+            d2 = y[k + 2, c] - y[k - 2, c]
+            d3 = y[k + 3, c] - y[k - 3, c]
+            d4 = y[k + 4, c] - y[k - 4, c]
+            c4 = (2.0 / 3.0 * d1 - 1.0 / 12.0 * d2) / h
+            c6 = (3.0 / 4.0 * d1 - 3.0 / 20.0 * d2 + 1.0 / 60.0 * d3) / h
+            c8 = (4.0 / 5.0 * d1 - 1.0 / 5.0 * d2 + 4.0 / 105.0 * d3 - 1.0 / 280.0 * d4) / h
+            if not (abs(c4 - c6) <= tol and abs(c6 - c8) <= tol):
+                good = False
+            dy[k, c] = c8
+        ok[k] = good

@@ -2,7 +2,9 @@
 
 1. Loads: the body specific force change from its value at t = 0 (the structure is at rest in
    its start trim, whose static 1-g shape belongs to the installation alignment) and the body
-   angular accelerations, on a fine grid of ``substeps`` points per sensor interval.
+   angular accelerations, on a fine grid of ``substeps`` points per sensor interval (the
+   angular acceleration by 8th-order differences of the grid's rates where they are smooth,
+   by a +-1e-4 s central difference of the truth at maneuver kinks and the ends).
 2. Each mode's python-control state space is sampled with a first-order hold at the fine step
    (exact for a piecewise-linear modal force) and run as its state-space recursion (every mode
    in one compiled pass), giving ``eta``, ``eta_dot`` and ``eta_ddot`` on the fine grid.
@@ -36,6 +38,7 @@ from numpy.typing import NDArray
 from linerr.errors import LinerrError
 from linerr.structure._kernels import (
     cross,
+    grid_derivative,
     modal_sum,
     mode_recursion,
     rotate_by_rotvec,
@@ -69,19 +72,22 @@ COUPLINGS: tuple[str, ...] = ("kinematic", "additive")
 DEFAULT_SUBSTEPS = 8
 """Fine-grid points per sensor interval (even, for Simpson's rule)."""
 
-_DIFF_STEP = 1e-4  # s, central-difference step for the angular acceleration
+_DIFF_STEP = 1e-4  # s, central-difference step for the angular acceleration at a kink
+# rad/s^2: agreement of the 4th-, 6th- and 8th-order grid differences that makes a point smooth
+# (grid-difference rounding is ~1e-12 at the thesis mission's roll rates)
+_GRID_DIFF_TOL = 1e-11
 
 
 def _readonly(a: Any) -> FloatArray:
-    """A read-only float array: ``a`` itself when it already is one that owns its data (built
-    here and frozen: nothing else can write to it), else a frozen copy."""
-    if (
-        isinstance(a, np.ndarray)
-        and a.dtype == np.float64
-        and a.flags.owndata
-        and not a.flags.writeable
-    ):
-        return a
+    """A read-only float array: ``a`` itself when nothing can write to it (read-only, and owning
+    its data or a view of a read-only array that does: built here and frozen), else a frozen
+    copy."""
+    if isinstance(a, np.ndarray) and a.dtype == np.float64 and not a.flags.writeable:
+        base = a.base
+        if base is None or (
+            isinstance(base, np.ndarray) and base.flags.owndata and not base.flags.writeable
+        ):
+            return a
     arr = np.array(a, dtype=float)
     arr.flags.writeable = False
     return arr
@@ -182,13 +188,18 @@ def run_mode(mode: ModeSpec, force: FloatArray, h: float) -> FloatArray:
     """
     A, B, C, D = _sampled_modes((mode,), h)
     q = np.ascontiguousarray(np.asarray(force, dtype=float).reshape(1, -1))
-    eta, eta_d, eta_dd = mode_recursion(
-        q, np.zeros((1, 1), dtype=np.intp), np.ones((1, 1)), np.ones(1, dtype=np.intp), A, B, C, D
-    )
-    return np.concatenate([eta, eta_d, eta_dd], axis=1)
+    out = np.empty((3, q.shape[1], 1))
+    index = np.zeros((1, 1), dtype=np.intp)
+    n_terms = np.ones(1, dtype=np.intp)
+    mode_recursion(q, index, np.ones((1, 1)), n_terms, A, B, C, D, out[0], out[1], out[2])
+    return np.ascontiguousarray(out[:, :, 0].T)
 
 
-def _truth_rates(trajectory: Any, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _truth_rates(
+    trajectory: Any, t: FloatArray, h: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Body rate, angular acceleration and specific force at the uniform grid ``t`` (step ``h``
+    s; the last point may be clipped to the trajectory's end)."""
     if not hasattr(trajectory, "evaluate"):
         raise LinerrError(
             "structural modes need a trajectory with evaluate(t) (linerr.profile.Trajectory); "
@@ -208,12 +219,23 @@ def _truth_rates(trajectory: Any, t: FloatArray) -> tuple[FloatArray, FloatArray
         return np.asarray(w_, dtype=float), np.asarray(f_, dtype=float)
 
     w, f = rates(t)
-    e = _DIFF_STEP
-    tp = np.minimum(t + e, t_end)
-    tm = np.maximum(t - e, 0.0)
-    wp = rates(tp)[0]
-    wm = rates(tm)[0]
-    alpha = (wp - wm) / (tp - tm)[:, None]
+    # angular acceleration: the 8th-order central difference of the grid's own rates where the
+    # 4th, 6th and 8th orders agree (smooth rates); at the other points (a kink in the maneuver
+    # within four fine steps, the ends) the central difference over +-_DIFF_STEP s of two more
+    # truth evaluations
+    w = np.ascontiguousarray(w)
+    alpha = np.empty_like(w)
+    ok = np.empty(w.shape[0], dtype=np.bool_)
+    grid_derivative(w, h, _GRID_DIFF_TOL, alpha, ok)
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        tb = t[bad]
+        e = _DIFF_STEP
+        tp = np.minimum(tb + e, t_end)
+        tm = np.maximum(tb - e, 0.0)
+        wp = rates(tp)[0]
+        wm = rates(tm)[0]
+        alpha[bad] = (wp - wm) / (tp - tm)[:, None]
     return w, alpha, f
 
 
@@ -250,17 +272,16 @@ def modal_response(
     h = 1.0 / (rate * substeps)
     t: FloatArray = np.arange(n * substeps + 1, dtype=np.float64) * h
     t[-1] = min(t[-1], float(trajectory.time[-1]))
-    w, alpha, f = _truth_rates(trajectory, t)
-    loads = {
-        "f_y": f[:, 1] - f[0, 1],
-        "f_z": f[:, 2] - f[0, 2],
-        "p_dot": alpha[:, 0] - alpha[0, 0],
-        "q_dot": alpha[:, 1] - alpha[0, 1],
-        "r_dot": alpha[:, 2] - alpha[0, 2],
-    }
+    w, alpha, f = _truth_rates(trajectory, t, h)
+    # the loads, as the rows of one array (the recursion's input)
+    keys = ("f_y", "f_z", "p_dot", "q_dot", "r_dot")
+    stacked = np.empty((len(keys), t.shape[0]))
+    for i, (src, col) in enumerate(((f, 1), (f, 2), (alpha, 0), (alpha, 1), (alpha, 2))):
+        np.subtract(src[:, col], src[0, col], out=stacked[i])
+    stacked.flags.writeable = False
+    loads = {key: stacked[i] for i, key in enumerate(keys)}
     # every mode's force Q = sum coef * load (in the coefficients' order) and its recursion,
     # in one compiled pass over the grid
-    keys = list(loads)
     nm = len(spec.modes)
     coefs = [modal_force_coefficients(spec, mode) for mode in spec.modes]
     width = max((len(c) for c in coefs), default=0)
@@ -273,10 +294,8 @@ def modal_response(
             load_index[j, i] = keys.index(key)
             load_coef[j, i] = c
     A, B, C, D = _sampled_modes(spec.modes, h)
-    stacked = np.empty((len(keys), t.shape[0]))
-    for i, key in enumerate(keys):
-        stacked[i] = loads[key]
-    eta, eta_d, eta_dd = mode_recursion(stacked, load_index, load_coef, n_terms, A, B, C, D)
+    eta, eta_d, eta_dd = (np.empty((t.shape[0], nm)) for _ in range(3))
+    mode_recursion(stacked, load_index, load_coef, n_terms, A, B, C, D, eta, eta_d, eta_dd)
     return ModalResponse(
         spec=spec,
         sensor_rate=rate,
@@ -285,7 +304,7 @@ def modal_response(
         eta=_frozen(eta),
         eta_dot=_frozen(eta_d),
         eta_ddot=_frozen(eta_dd),
-        loads={k: _frozen(v) for k, v in loads.items()},
+        loads=loads,
         omega_b=_frozen(w),
         alpha_b=_frozen(alpha),
         f_b=_frozen(f),
@@ -471,7 +490,10 @@ def sensor_increments(
     # in one compiled pass: first order in eta (and the rigid lever arm, exact as it is)
     # without the exactly-integrated beta_dot and u_ddot; second order = the exact sensed
     # quantities (instrument axes turned by -beta, Rodrigues) minus rigid minus first order
-    dth1, dv1, dth2, dv2, beta_s, u_s, ud_s = station_increments(
+    n = response.n_samples
+    dth1, dv1, dth2, dv2 = (np.empty((n, 3)) for _ in range(4))
+    beta_s, u_s, ud_s = (np.empty((n + 1, 3)) for _ in range(3))
+    station_increments(
         np.ascontiguousarray(response.eta),
         np.ascontiguousarray(response.eta_dot),
         np.ascontiguousarray(response.eta_ddot),
@@ -485,6 +507,13 @@ def sensor_increments(
         r0,
         _simpson_weights(m, h),
         coupling == "kinematic",
+        dth1,
+        dv1,
+        dth2,
+        dv2,
+        beta_s,
+        u_s,
+        ud_s,
     )
     return SensorIncrements(
         station=x,

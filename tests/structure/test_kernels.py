@@ -95,7 +95,8 @@ def test_mode_recursion_is_the_sampled_system_to_rounding(mode) -> None:
     assert np.all(np.max(np.abs(y - exact), axis=0) <= 1e-13 * amp)
     assert np.all(np.max(np.abs(tf - exact), axis=0) <= 1e-10 * amp)
     # and every mode in one pass (the modal_response kernel) is the same recursion bit for bit
-    eta, eta_d, eta_dd = mode_recursion(
+    eta, eta_d, eta_dd = (np.empty((n, 1)) for _ in range(3))
+    mode_recursion(
         np.stack([force, -2.0 * force]),
         np.array([[1, 0]], dtype=np.intp),
         np.array([[0.25, 1.0]]),
@@ -104,6 +105,9 @@ def test_mode_recursion_is_the_sampled_system_to_rounding(mode) -> None:
         B[:, 0][None],
         C[None],
         D[:, 0][None],
+        eta,
+        eta_d,
+        eta_dd,
     )
     q = 0.25 * (-2.0 * force) + 1.0 * force
     yq = run_mode(mode, q, h)

@@ -92,3 +92,39 @@ def test_response_arrays_are_read_only_and_callers_arrays_are_copied(short_respo
     assert other.eta is not mine
     assert np.array_equal(other.eta, mine)
     assert other.eta_dot is r.eta_dot  # already frozen and owning its data: kept, not copied
+
+
+def test_angular_acceleration_is_never_less_accurate_than_the_central_difference(
+    short_mission,
+) -> None:
+    """The grid's 8th-order differences where the rates are smooth, the +-1e-4 s central
+    difference (the previous method, at every point) elsewhere: against a Richardson reference
+    (error O(e^4)), the new value is nowhere farther off than the old one by more than rounding.
+
+    Measured: 4 min mission, new - old <= 6.5e-12 rad/s^2, old kept at 1973 of 96001 points
+    (the snap rolls' kinks, the ends); 30-min mission (not run here), new within 3.2e-11 of the
+    reference where the old one is off by up to 2.1e-8 (its e^2/6 truncation in the rolls)."""
+    from linerr.structure.response import _DIFF_STEP, _truth_rates
+
+    tr = short_mission
+    h = 1.0 / (tr.sensor_rate * 8)  # s
+    t = np.arange((tr.time.size - 1) * 8 + 1) * h
+    t[-1] = min(t[-1], float(tr.time[-1]))
+    w, alpha, f = _truth_rates(tr, t, h)
+    w_ref, f_ref = tr.model.rates(t)
+    assert np.array_equal(w, w_ref)
+    assert np.array_equal(f, f_ref)
+
+    def central(e: float) -> np.ndarray:
+        tp = np.minimum(t + e, float(tr.time[-1]))
+        tm = np.maximum(t - e, 0.0)
+        return (tr.model.rates(tp)[0] - tr.model.rates(tm)[0]) / (tp - tm)[:, None]
+
+    old = central(_DIFF_STEP)
+    ref = (4.0 * central(0.5 * _DIFF_STEP) - old) / 3.0
+    kept = np.all(alpha == old, axis=1)
+    assert kept[0]  # the ends
+    assert kept[-1]
+    assert 0 < kept.sum() < 0.05 * t.size  # kinks fall back, the smooth majority does not
+    worse = np.abs(alpha - ref) - np.abs(old - ref)  # rad/s^2
+    assert np.max(worse) <= 1e-10
