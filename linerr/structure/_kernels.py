@@ -200,9 +200,8 @@ def _cr(
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _rot(
-    v0: float, v1: float, v2: float, x0: float, x1: float, x2: float
-) -> tuple[float, float, float]:  # pragma: no cover - compiled
+def _rot_coefficients(v0: float, v1: float, v2: float) -> tuple[float, float]:  # pragma: no cover
+    """:func:`rotate_by_rotvec`'s ``a`` and ``b`` for the rotation vector ``v``."""
     th = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
     if th < 1e-8:
         a = 1.0 - th * th / 6.0
@@ -210,6 +209,14 @@ def _rot(
     else:
         a = math.sin(th) / th
         b = (1.0 - math.cos(th)) / (th * th)
+    return a, b
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _rot(
+    v0: float, v1: float, v2: float, a: float, b: float, x0: float, x1: float, x2: float
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """:func:`rotate_by_rotvec` of one vector, ``a`` and ``b`` from :func:`_rot_coefficients`."""
     c0 = v1 * x2 - v2 * x1
     c1 = v2 * x0 - v0 * x2
     c2 = v0 * x1 - v1 * x0
@@ -283,7 +290,8 @@ def _integrands(
         a10, a11, a12 = a10 - c0, a11 - c1, a12 - c2
         # the instrument axes turned by -beta
         n0, n1, n2 = -b0, -b1, -b2
-        r_0, r_1, r_2 = _rot(n0, n1, n2, w0, w1, w2)
+        ra, rb = _rot_coefficients(n0, n1, n2)  # one rotation for both vectors
+        r_0, r_1, r_2 = _rot(n0, n1, n2, ra, rb, w0, w1, w2)
         c0, c1, c2 = _cr(b0, b1, b2, bd0, bd1, bd2)
         ws0 = (r_0 + bd0) - 0.5 * c0
         ws1 = (r_1 + bd1) - 0.5 * c1
@@ -292,6 +300,8 @@ def _integrands(
             n0,
             n1,
             n2,
+            ra,
+            rb,
             ((f0 + lr0) + lf0) + udd0,
             ((f1 + lr1) + lf1) + udd1,
             ((f2 + lr2) + lf2) + udd2,
