@@ -450,3 +450,146 @@ def grid_derivative(
                 good = False
             dy[k, c] = c8
         ok[k] = good
+
+
+@njit(cache=True, nogil=True)
+def sensed_motion(
+    eta: FloatArray,
+    eta_dot: FloatArray,
+    eta_ddot: FloatArray,
+    rot_axis: NDArray[np.intp],
+    rot_coef: FloatArray,
+    disp_axis: NDArray[np.intp],
+    disp_coef: FloatArray,
+    w: FloatArray,
+    alpha: FloatArray,
+    f: FloatArray,
+    r0: FloatArray,
+    kinematic: bool,
+    w_s: FloatArray,
+    f_s: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Sensed rate and specific force on the fine grid, point by point.
+
+    The operations, in the same order, of the array expressions of
+    ``linerr.structure.response.sensed_rates``: ``r = u + r0``,
+    ``full = f + alpha x r + w x (w x r) + 2 w x u_dot + u_ddot``; additive ``w + beta_dot`` and
+    ``full``; kinematic both turned by ``-beta`` (plus ``beta_dot - beta x beta_dot / 2``).
+
+    Parameters
+    ----------
+    eta, eta_dot, eta_ddot : ndarray, shape (n_time, n_modes)
+    rot_axis, rot_coef, disp_axis, disp_coef : ndarray, shape (n_modes,)
+        As for :func:`station_increments`.
+    w, alpha, f : ndarray, shape (n_time, 3)
+        Rigid rate (rad/s), angular acceleration (rad/s^2), specific force (m/s^2).
+    r0 : ndarray, shape (3,)
+        Rigid lever arm, m (zeros without it).
+    kinematic : bool
+    w_s, f_s : ndarray, shape (n_time, 3)
+        Filled with the sensed rate (rad/s) and specific force (m/s^2).
+    """
+    mot = np.empty(15)
+    for k in range(eta.shape[0]):
+        for i in range(15):
+            mot[i] = 0.0
+        for j in range(eta.shape[1]):
+            ia = rot_axis[j]
+            iu = disp_axis[j]
+            cb = rot_coef[j]
+            cu = disp_coef[j]
+            mot[ia] += cb * eta[k, j]
+            mot[3 + ia] += cb * eta_dot[k, j]
+            mot[6 + iu] += cu * eta[k, j]
+            mot[9 + iu] += cu * eta_dot[k, j]
+            mot[12 + iu] += cu * eta_ddot[k, j]
+        b0, b1, b2 = mot[0], mot[1], mot[2]
+        bd0, bd1, bd2 = mot[3], mot[4], mot[5]
+        rr0, rr1, rr2 = mot[6] + r0[0], mot[7] + r0[1], mot[8] + r0[2]
+        w0, w1, w2 = w[k, 0], w[k, 1], w[k, 2]
+        p0, p1, p2 = _cr(alpha[k, 0], alpha[k, 1], alpha[k, 2], rr0, rr1, rr2)
+        q0, q1, q2 = _cr(w0, w1, w2, rr0, rr1, rr2)
+        q0, q1, q2 = _cr(w0, w1, w2, q0, q1, q2)
+        s0, s1, s2 = _cr(w0, w1, w2, mot[9], mot[10], mot[11])
+        full0 = (((f[k, 0] + p0) + q0) + 2.0 * s0) + mot[12]
+        full1 = (((f[k, 1] + p1) + q1) + 2.0 * s1) + mot[13]
+        full2 = (((f[k, 2] + p2) + q2) + 2.0 * s2) + mot[14]
+        if kinematic:
+            n0, n1, n2 = -b0, -b1, -b2
+            ra, rb = _rot_coefficients(n0, n1, n2)
+            r_0, r_1, r_2 = _rot(n0, n1, n2, ra, rb, w0, w1, w2)
+            c0, c1, c2 = _cr(b0, b1, b2, bd0, bd1, bd2)
+            w_s[k, 0] = (r_0 + bd0) - 0.5 * c0
+            w_s[k, 1] = (r_1 + bd1) - 0.5 * c1
+            w_s[k, 2] = (r_2 + bd2) - 0.5 * c2
+            f_s[k, 0], f_s[k, 1], f_s[k, 2] = _rot(n0, n1, n2, ra, rb, full0, full1, full2)
+        else:
+            w_s[k, 0], w_s[k, 1], w_s[k, 2] = w0 + bd0, w1 + bd1, w2 + bd2
+            f_s[k, 0], f_s[k, 1], f_s[k, 2] = full0, full1, full2
+
+
+@njit(cache=True, nogil=True)
+def interval_rectification(
+    w: FloatArray,
+    f: FloatArray,
+    weights: FloatArray,
+    h: float,
+    coning: FloatArray,
+    sculling: FloatArray,
+    dtheta: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Coning and sculling integrals within each sensor interval, and its rate integral.
+
+    Within interval ``i`` (fine points ``i m`` to ``i m + m``), ``theta`` and ``v`` are the
+    trapezoidal integrals of ``w`` and ``f`` from its start (running sums of
+    ``0.5 h (y[k] + y[k-1])``); ``coning = 1/2 int theta x w``, ``sculling = 1/2 int (theta x f
+    + v x w)`` and ``dtheta = int w`` by the Simpson ``weights``: the operations of the array
+    form in ``linerr.structure.linear``, in the same order.
+
+    Parameters
+    ----------
+    w, f : ndarray, shape (N m + 1, 3)
+        Rate (rad/s) and specific force (m/s^2) on the fine grid.
+    weights : ndarray, shape (m + 1,)
+        Simpson weights, s.
+    h : float
+        Fine step, s.
+    coning, sculling, dtheta : ndarray, shape (N, 3)
+        Filled: rad, m/s, rad.
+    """
+    m = weights.shape[0] - 1
+    n = (w.shape[0] - 1) // m
+    half_h = 0.5 * h
+    for i in range(n):
+        th0, th1, th2 = 0.0, 0.0, 0.0
+        v0, v1, v2 = 0.0, 0.0, 0.0
+        ac0, ac1, ac2 = 0.0, 0.0, 0.0
+        as0, as1, as2 = 0.0, 0.0, 0.0
+        ad0, ad1, ad2 = 0.0, 0.0, 0.0
+        for q in range(m + 1):
+            k = i * m + q
+            w0, w1, w2 = w[k, 0], w[k, 1], w[k, 2]
+            f0, f1, f2 = f[k, 0], f[k, 1], f[k, 2]
+            if q > 0:
+                th0 = th0 + half_h * (w0 + w[k - 1, 0])
+                th1 = th1 + half_h * (w1 + w[k - 1, 1])
+                th2 = th2 + half_h * (w2 + w[k - 1, 2])
+                v0 = v0 + half_h * (f0 + f[k - 1, 0])
+                v1 = v1 + half_h * (f1 + f[k - 1, 1])
+                v2 = v2 + half_h * (f2 + f[k - 1, 2])
+            wq = weights[q]
+            c0, c1, c2 = _cr(th0, th1, th2, w0, w1, w2)
+            ac0 += wq * c0
+            ac1 += wq * c1
+            ac2 += wq * c2
+            c0, c1, c2 = _cr(th0, th1, th2, f0, f1, f2)
+            d0, d1, d2 = _cr(v0, v1, v2, w0, w1, w2)
+            as0 += wq * (c0 + d0)
+            as1 += wq * (c1 + d1)
+            as2 += wq * (c2 + d2)
+            ad0 += wq * w0
+            ad1 += wq * w1
+            ad2 += wq * w2
+        coning[i, 0], coning[i, 1], coning[i, 2] = 0.5 * ac0, 0.5 * ac1, 0.5 * ac2
+        sculling[i, 0], sculling[i, 1], sculling[i, 2] = 0.5 * as0, 0.5 * as1, 0.5 * as2
+        dtheta[i, 0], dtheta[i, 1], dtheta[i, 2] = ad0, ad1, ad2

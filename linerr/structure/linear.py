@@ -29,10 +29,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from linerr.errors import LinerrError
+from linerr.structure._kernels import interval_rectification
 from linerr.structure.response import (
     ModalResponse,
     SensorIncrements,
-    _simpson,
+    _simpson_weights,
     sensed_rates,
 )
 
@@ -59,23 +60,20 @@ def _algorithm_error(
     w: FloatArray, f: FloatArray, m: int, h: float, algorithm: str
 ) -> tuple[FloatArray, FloatArray]:
     n = (w.shape[0] - 1) // m
-    idx = np.arange(n)[:, None] * m + np.arange(m + 1)[None, :]
-    # theta and v from the start of each interval, on the fine nodes of that interval
-    wi = w[idx]  # (n, m+1, 3)
-    fi = f[idx]
-    incr_w = 0.5 * h * (wi[:, 1:] + wi[:, :-1])
-    incr_f = 0.5 * h * (fi[:, 1:] + fi[:, :-1])
-    th = np.concatenate([np.zeros((n, 1, 3)), np.cumsum(incr_w, axis=1)], axis=1)
-    v = np.concatenate([np.zeros((n, 1, 3)), np.cumsum(incr_f, axis=1)], axis=1)
-    wts = np.ones(m + 1)
-    wts[1:-1:2] = 4.0
-    wts[2:-1:2] = 2.0
-    wts *= h / 3.0
-    coning = 0.5 * np.einsum("k,nkj->nj", wts, np.cross(th, wi))
-    scul = 0.5 * np.einsum("k,nkj->nj", wts, np.cross(th, fi) + np.cross(v, wi))
-    dth = _simpson(w, m, h)
     if algorithm == "exact":
         return np.zeros((n, 3)), np.zeros((n, 3))
+    # theta and v from the start of each interval (trapezoidal, on its fine nodes), the coning
+    # and sculling integrals and the interval's rate integral (Simpson), in one compiled pass
+    coning, scul, dth = (np.empty((n, 3)) for _ in range(3))
+    interval_rectification(
+        np.ascontiguousarray(w, dtype=float),
+        np.ascontiguousarray(f, dtype=float),
+        _simpson_weights(m, h),
+        h,
+        coning,
+        scul,
+        dth,
+    )
     applied = np.zeros((n, 3))
     if algorithm == "thesis":
         applied[1:] = np.cross(dth[:-1], dth[1:]) / 12.0

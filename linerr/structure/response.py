@@ -37,11 +37,10 @@ from numpy.typing import NDArray
 
 from linerr.errors import LinerrError
 from linerr.structure._kernels import (
-    cross,
     grid_derivative,
     modal_sum,
     mode_recursion,
-    rotate_by_rotvec,
+    sensed_motion,
     station_increments,
 )
 from linerr.structure.modes import (
@@ -554,16 +553,25 @@ def sensed_rates(
         raise LinerrError(f"coupling = {coupling!r} is not allowed; use one of {COUPLINGS}")
     spec = response.spec
     x = spec.check_station(station)
-    beta, beta_d, u, u_d, u_dd = sensor_motion(response, x)
-    w, alpha, f = response.omega_b, response.alpha_b, response.f_b
-    r = u + (np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else 0.0)
-    full = f + cross(alpha, r) + cross(w, cross(w, r)) + 2.0 * cross(w, u_d) + u_dd
-    if coupling == "additive":
-        out_w: FloatArray = w + beta_d
-        return out_w, full
-    nb = np.ascontiguousarray(-beta)
-    w_s = rotate_by_rotvec(nb, np.ascontiguousarray(w)) + beta_d - 0.5 * cross(beta, beta_d)
-    f_s = rotate_by_rotvec(nb, np.ascontiguousarray(full))
+    rot_axis, rot_coef, disp_axis, disp_coef = _station_coefficients(spec, x)
+    r0 = np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else np.zeros(3)
+    w_s, f_s = (np.empty((response.time.shape[0], 3)) for _ in range(2))
+    sensed_motion(
+        np.ascontiguousarray(response.eta),
+        np.ascontiguousarray(response.eta_dot),
+        np.ascontiguousarray(response.eta_ddot),
+        rot_axis,
+        rot_coef,
+        disp_axis,
+        disp_coef,
+        np.ascontiguousarray(response.omega_b),
+        np.ascontiguousarray(response.alpha_b),
+        np.ascontiguousarray(response.f_b),
+        r0,
+        coupling == "kinematic",
+        w_s,
+        f_s,
+    )
     return w_s, f_s
 
 

@@ -128,3 +128,79 @@ def test_angular_acceleration_is_never_less_accurate_than_the_central_difference
     assert 0 < kept.sum() < 0.05 * t.size  # kinks fall back, the smooth majority does not
     worse = np.abs(alpha - ref) - np.abs(old - ref)  # rad/s^2
     assert np.max(worse) <= 1e-10
+
+
+def _array_sensed_rates(response, x: float, coupling: str, lever_arm: bool):
+    """sensed_rates with (n_time, 3) arrays (the implementation before the compiled pass)."""
+    spec = response.spec
+    beta, beta_d, u, u_d, u_dd = sensor_motion(response, x)
+    w, alpha, f = response.omega_b, response.alpha_b, response.f_b
+    r = u + (np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else 0.0)
+    full = f + cross(alpha, r) + cross(w, cross(w, r)) + 2.0 * cross(w, u_d) + u_dd
+    if coupling == "additive":
+        return w + beta_d, full
+    nb = np.ascontiguousarray(-beta)
+    w_s = rotate_by_rotvec(nb, np.ascontiguousarray(w)) + beta_d - 0.5 * cross(beta, beta_d)
+    return w_s, rotate_by_rotvec(nb, np.ascontiguousarray(full))
+
+
+def _array_algorithm_error(w, f, m: int, h: float, algorithm: str):
+    """The coning / sculling increment errors with (N, m+1, 3) arrays (the previous form)."""
+    n = (w.shape[0] - 1) // m
+    idx = np.arange(n)[:, None] * m + np.arange(m + 1)[None, :]
+    wi = w[idx]
+    fi = f[idx]
+    incr_w = 0.5 * h * (wi[:, 1:] + wi[:, :-1])
+    incr_f = 0.5 * h * (fi[:, 1:] + fi[:, :-1])
+    th = np.concatenate([np.zeros((n, 1, 3)), np.cumsum(incr_w, axis=1)], axis=1)
+    v = np.concatenate([np.zeros((n, 1, 3)), np.cumsum(incr_f, axis=1)], axis=1)
+    wts = np.ones(m + 1)
+    wts[1:-1:2] = 4.0
+    wts[2:-1:2] = 2.0
+    wts *= h / 3.0
+    coning = 0.5 * np.einsum("k,nkj->nj", wts, np.cross(th, wi))
+    scul = 0.5 * np.einsum("k,nkj->nj", wts, np.cross(th, fi) + np.cross(v, wi))
+    dth = _simpson(w, m, h)
+    if algorithm == "exact":
+        return np.zeros((n, 3)), np.zeros((n, 3))
+    applied = np.zeros((n, 3))
+    if algorithm == "thesis":
+        applied[1:] = np.cross(dth[:-1], dth[1:]) / 12.0
+    return applied - coning, -scul
+
+
+def _close(got: np.ndarray, expected: np.ndarray, name: str) -> None:
+    """Equal but for the order of a 9-term sum: a few ulp of the largest value."""
+    assert got.shape == expected.shape
+    atol = 8 * np.finfo(float).eps * max(float(np.max(np.abs(expected))), 1e-300)
+    np.testing.assert_allclose(got, expected, rtol=0.0, atol=atol, err_msg=name)
+
+
+@pytest.mark.parametrize("coupling", ["kinematic", "additive"])
+@pytest.mark.parametrize(("station", "lever_arm"), [(2.0, True), (18.0, False)])
+def test_compiled_sensed_rates_and_rectification_equal_the_array_formulation(
+    short_response, coupling: str, station: float, lever_arm: bool
+) -> None:
+    from linerr.structure.linear import _algorithm_error, rectification_increments
+    from linerr.structure.response import sensed_rates
+
+    r = short_response
+    w_s, f_s = sensed_rates(r, station, coupling=coupling, lever_arm=lever_arm)
+    w_ref, f_ref = _array_sensed_rates(r, station, coupling, lever_arm)
+    assert np.array_equal(w_s, w_ref)  # point by point, no sums: bit for bit
+    assert np.array_equal(f_s, f_ref)
+    m = r.substeps
+    h = 1.0 / (r.sensor_rate * m)  # s
+    for algorithm in ("thesis", "thesis-literal", "exact"):
+        got = _algorithm_error(w_s, f_s, m, h, algorithm)
+        expected = _array_algorithm_error(w_ref, f_ref, m, h, algorithm)
+        for g, e, name in zip(got, expected, ("dtheta", "dv"), strict=True):
+            _close(g, e, f"{algorithm} {name}")
+    rth, rv = rectification_increments(r, station, coupling=coupling, lever_arm=lever_arm)
+    e_th, e_v = _array_algorithm_error(w_ref, f_ref, m, h, "thesis")
+    b_th, b_v = _array_algorithm_error(np.asarray(r.omega_b), np.asarray(r.f_b), m, h, "thesis")
+    # a difference of two nearly equal errors: the tolerance of each, not of the difference
+    for got, a, b, name in ((rth, e_th, b_th, "dtheta"), (rv, e_v, b_v, "dv")):
+        atol = 8 * np.finfo(float).eps * max(float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+        np.testing.assert_allclose(got, a - b, rtol=0.0, atol=atol, err_msg=name)
+    assert np.max(np.abs(rv)) > 0.0
