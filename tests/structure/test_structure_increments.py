@@ -102,8 +102,9 @@ def test_angular_acceleration_is_never_less_accurate_than_the_central_difference
     (error O(e^4)), the new value is nowhere farther off than the old one by more than rounding.
 
     Measured: 4 min mission, new - old <= 6.5e-12 rad/s^2, old kept at 1973 of 96001 points
-    (the snap rolls' kinks, the ends); 30-min mission (not run here), new within 3.2e-11 of the
-    reference where the old one is off by up to 2.1e-8 (its e^2/6 truncation in the rolls)."""
+    (the snap rolls' kinks, the ends); 30-min mission (not run here), old kept at 11259 of
+    720001 points, nowhere worse than the old value by more than 6.9e-12, and within 3.2e-11 of
+    the reference where the old one is off by up to 2.1e-8 (its e^2/6 truncation in the rolls)."""
     from linerr.structure.response import _DIFF_STEP, _truth_rates
 
     tr = short_mission
