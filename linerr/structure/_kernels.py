@@ -433,6 +433,7 @@ def grid_derivative(
     """
     n = y.shape[0]
     ncol = y.shape[1]
+    tol_h = tol * h
     for k in range(min(4, n)):
         ok[k] = False
         ok[n - 1 - k] = False
@@ -443,12 +444,13 @@ def grid_derivative(
             d2 = y[k + 2, c] - y[k - 2, c]
             d3 = y[k + 3, c] - y[k - 3, c]
             d4 = y[k + 4, c] - y[k - 4, c]
-            c4 = (2.0 / 3.0 * d1 - 1.0 / 12.0 * d2) / h
-            c6 = (3.0 / 4.0 * d1 - 3.0 / 20.0 * d2 + 1.0 / 60.0 * d3) / h
-            c8 = (4.0 / 5.0 * d1 - 1.0 / 5.0 * d2 + 4.0 / 105.0 * d3 - 1.0 / 280.0 * d4) / h
-            if not (abs(c4 - c6) <= tol and abs(c6 - c8) <= tol):
+            # the three differences times h (one division, for the value kept)
+            s4 = 2.0 / 3.0 * d1 - 1.0 / 12.0 * d2
+            s6 = 3.0 / 4.0 * d1 - 3.0 / 20.0 * d2 + 1.0 / 60.0 * d3
+            s8 = 4.0 / 5.0 * d1 - 1.0 / 5.0 * d2 + 4.0 / 105.0 * d3 - 1.0 / 280.0 * d4
+            if not (abs(s4 - s6) <= tol_h and abs(s6 - s8) <= tol_h):
                 good = False
-            dy[k, c] = c8
+            dy[k, c] = s8 / h
         ok[k] = good
 
 
