@@ -372,15 +372,6 @@ def _simpson_weights(m: int, h: float) -> FloatArray:
     return w
 
 
-def _simpson(y: FloatArray, m: int, h: float) -> FloatArray:
-    """Composite Simpson integral over each block of m fine steps; y (N*m+1, 3) -> (N, 3)."""
-    n = (y.shape[0] - 1) // m
-    w = _simpson_weights(m, h)
-    idx = np.arange(n)[:, None] * m + np.arange(m + 1)[None, :]
-    out: FloatArray = np.einsum("nk,nkj->nj", np.broadcast_to(w, idx.shape), y[idx])
-    return out
-
-
 @dataclass(frozen=True)
 class SensorIncrements:
     """Extra increments the bent instruments sense at one station (sensed minus rigid).

@@ -7,7 +7,16 @@ import pytest
 
 from linerr.structure import ModalResponse, modal_response, sensor_increments, sensor_motion
 from linerr.structure._kernels import cross, rotate_by_rotvec
-from linerr.structure.response import _simpson
+from linerr.structure.response import _simpson_weights
+
+
+def _simpson(y: np.ndarray, m: int, h: float) -> np.ndarray:
+    """Composite Simpson integral over each block of m fine steps, (N m + 1, 3) -> (N, 3), as
+    the array formulation summed it."""
+    n = (y.shape[0] - 1) // m
+    w = _simpson_weights(m, h)
+    idx = np.arange(n)[:, None] * m + np.arange(m + 1)[None, :]
+    return np.einsum("nk,nkj->nj", np.broadcast_to(w, idx.shape), y[idx])
 
 
 def _array_increments(response, x: float, coupling: str, lever_arm: bool) -> dict:
