@@ -9,8 +9,9 @@ import scipy.signal
 
 from linerr.attitude import dcm_from_rotvec
 from linerr.structure import DEFAULT_STRUCTURE, mode_system
-from linerr.structure._kernels import cross, modal_sum, mode_recursion, rotate_by_rotvec
+from linerr.structure._kernels import modal_sum, mode_recursion
 from linerr.structure.response import run_mode
+from tests.structure.array_form import cross, rotate_by_rotvec
 
 
 def test_cross_is_numpy_cross_bit_for_bit() -> None:

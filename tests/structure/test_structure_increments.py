@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from linerr.structure import ModalResponse, modal_response, sensor_increments, sensor_motion
-from linerr.structure._kernels import cross, rotate_by_rotvec
 from linerr.structure.response import _simpson_weights
+from tests.structure.array_form import cross, rotate_by_rotvec
 
 
 def _simpson(y: np.ndarray, m: int, h: float) -> np.ndarray:
