@@ -30,22 +30,13 @@ _TWO_PI = 2.0 * math.pi
 NAV_FIELDS = ("lat", "lon", "wander", "vel_n", "euler")
 """Navigator outputs of :func:`compare_kernel`, in its ``nav`` rows: lat, lon, wander, vel_n
 (3 rows), euler (3 rows)."""
-_EXPECTED_ROWS = (
-    "roll",
-    "pitch",
-    "yaw",
-    "v_north",
-    "v_east",
-    "v_up",
-    "lat",
-    "lon",
-    "alt",
-    "horizontal_position",
-    "att_n",
-    "att_e",
-    "att_d",
-)
-assert tuple(OUTPUT_NAMES) == _EXPECTED_ROWS, "compare_kernel writes its rows in this order"
+# the rows of the errors array, named after linerr.outputs.OUTPUT_NAMES
+_ROW = {name: i for i, name in enumerate(OUTPUT_NAMES)}
+_ROLL, _PITCH, _YAW = _ROW["roll"], _ROW["pitch"], _ROW["yaw"]
+_VN, _VE, _VU = _ROW["v_north"], _ROW["v_east"], _ROW["v_up"]
+_LAT, _LON, _ALT, _HPOS = _ROW["lat"], _ROW["lon"], _ROW["alt"], _ROW["horizontal_position"]
+_ATT_N, _ATT_E, _ATT_D = _ROW["att_n"], _ROW["att_e"], _ROW["att_d"]
+_N_ROWS = len(OUTPUT_NAMES)
 
 
 @njit(cache=True, inline="always")
@@ -94,7 +85,7 @@ def compare_kernel(
         Some epoch needs a branch this kernel does not take (see the module docstring).
     """
     n = q.shape[0]
-    err = np.empty((13, n))
+    err = np.empty((_N_ROWS, n))
     nav = np.empty((9, n))
     special = False
     for k in range(n):
@@ -192,23 +183,23 @@ def compare_kernel(
         east = t_C_e_n[k, 0, 1] * d0 + t_C_e_n[k, 1, 1] * d1 + t_C_e_n[k, 2, 1] * d2
         # ---- errors
         if abs(t_eul[k, 1]) > EULER_PITCH_LIMIT:
-            err[0, k] = np.nan
-            err[1, k] = np.nan
-            err[2, k] = np.nan
+            err[_ROLL, k] = np.nan
+            err[_PITCH, k] = np.nan
+            err[_YAW, k] = np.nan
         else:
-            err[0, k] = _wrap_angle(roll - t_eul[k, 0])
-            err[1, k] = _wrap_angle(pitch - t_eul[k, 1])
-            err[2, k] = _wrap_angle(yaw - t_eul[k, 2])
-        err[3, k] = vn - t_vel[k, 0]
-        err[4, k] = ve - t_vel[k, 1]
-        err[5, k] = -(vd - t_vel[k, 2])
-        err[6, k] = lat - t_lat[k]
-        err[7, k] = _wrap_angle(lon - t_lon[k])
-        err[8, k] = hk - t_alt[k]
-        err[9, k] = math.hypot(north, east)
-        err[10, k] = kf * ex
-        err[11, k] = kf * ey
-        err[12, k] = kf * ez
+            err[_ROLL, k] = _wrap_angle(roll - t_eul[k, 0])
+            err[_PITCH, k] = _wrap_angle(pitch - t_eul[k, 1])
+            err[_YAW, k] = _wrap_angle(yaw - t_eul[k, 2])
+        err[_VN, k] = vn - t_vel[k, 0]
+        err[_VE, k] = ve - t_vel[k, 1]
+        err[_VU, k] = -(vd - t_vel[k, 2])
+        err[_LAT, k] = lat - t_lat[k]
+        err[_LON, k] = _wrap_angle(lon - t_lon[k])
+        err[_ALT, k] = hk - t_alt[k]
+        err[_HPOS, k] = math.hypot(north, east)
+        err[_ATT_N, k] = kf * ex
+        err[_ATT_E, k] = kf * ey
+        err[_ATT_D, k] = kf * ez
         nav[0, k] = lat
         nav[1, k] = lon
         nav[2, k] = alpha

@@ -446,126 +446,6 @@ def simulate(
     LinerrError
         Unknown algorithm, source or mode; negative scale factor; rates that do not divide.
     """
-    run = navigate(
-        trajectory,
-        sensor_set,
-        draw,
-        algorithm=algorithm,
-        rng=rng,
-        output_rate=output_rate,
-        nav_rate=nav_rate,
-        vertical=vertical,
-        only=only,
-        scale=scale,
-        mode=mode,
-        baro=baro,
-        structure=structure,
-        alignment=alignment,
-        initial=initial,
-        gravity=gravity,
-        truth=truth,
-    )
-    time_s = run.time_s
-    errors, nav = navigation_errors(run.truth, trajectory.earth, run.states, time_s)
-    return SimulationResult(
-        time_s=time_s,
-        errors=errors,
-        algorithm=algorithm,
-        sensor_rate=float(trajectory.sensor_rate),
-        nav_rate=run.nav_rate,
-        output_rate=float(output_rate),
-        sources=run.sources,
-        vertical=run.vertical,
-        truth_lat=run.truth.lat,
-        truth_alt=run.truth.alt,
-        earth=trajectory.earth,
-        nav=nav,
-    )
-
-
-@dataclass(frozen=True)
-class NavigatorStates:
-    """The navigator's state at the output epochs of one run.
-
-    Attributes
-    ----------
-    q_cb : ndarray, shape (n, 4)
-        Body-to-computational-frame quaternion.
-    v_c : ndarray, shape (n, 3)
-        Velocity in the computational (wander-azimuth) frame, m/s.
-    C_e_c : ndarray, shape (n, 3, 3)
-        Position direction-cosine matrix.
-    alt : ndarray, shape (n,)
-        Altitude, m.
-    """
-
-    q_cb: FloatArray
-    v_c: FloatArray
-    C_e_c: FloatArray
-    alt: FloatArray
-
-
-@dataclass(frozen=True)
-class NavigatedRun:
-    """One run navigated, before it is compared with the truth (:func:`navigate`).
-
-    Attributes
-    ----------
-    states : NavigatorStates
-        At the output epochs.
-    truth : TruthSamples
-        The truth it is compared with.
-    time_s : ndarray, shape (n,)
-        Output times, s.
-    sources : tuple of str
-        The error sources that were on.
-    vertical : VerticalChannel
-        The vertical-channel gains used.
-    nav_rate : float
-        Low-speed loop rate, Hz.
-    """
-
-    states: NavigatorStates
-    truth: TruthSamples
-    time_s: FloatArray
-    sources: tuple[str, ...]
-    vertical: VerticalChannel
-    nav_rate: float
-
-
-def navigate(
-    trajectory: TrajectoryLike,
-    sensor_set: Any = None,
-    draw: Any = None,
-    *,
-    algorithm: str = "thesis",
-    rng: np.random.Generator | int | None = None,
-    output_rate: float = 1.0,
-    nav_rate: float | None = None,
-    vertical: VerticalChannel | None = None,
-    only: str | Sequence[str] | None = None,
-    scale: float | Mapping[str, float] | None = None,
-    mode: str = "deterministic",
-    baro: BaroErrors | None = None,
-    structure: Any = None,
-    alignment: Any = None,
-    initial: Mapping[str, float] | None = None,
-    gravity: Any = None,
-    truth: TruthSamples | None = None,
-) -> NavigatedRun:
-    """Corrupt the increments and run the navigator: :func:`simulate` without the comparison.
-
-    Parameters are those of :func:`simulate`, which is this and :func:`navigation_errors`.
-
-    Returns
-    -------
-    NavigatedRun
-
-    Raises
-    ------
-    LinerrError
-        As :func:`simulate`.
-    """
     code = _check_algorithm(algorithm)
     gen = _as_rng(rng)
     dt = 1.0 / float(trajectory.sensor_rate)
@@ -681,14 +561,45 @@ def navigate(
         h_ref,
     )
 
-    return NavigatedRun(
-        states=NavigatorStates(q_cb=q_out, v_c=v_out, C_e_c=C_out, alt=h_out),
-        truth=truth,
-        time_s=np.asarray(truth.index * dt, dtype=np.float64),
+    time_s = np.asarray(truth.index * dt, dtype=np.float64)
+    states = NavigatorStates(q_cb=q_out, v_c=v_out, C_e_c=C_out, alt=h_out)
+    errors, nav = navigation_errors(truth, earth, states, time_s)
+    return SimulationResult(
+        time_s=time_s,
+        errors=errors,
+        algorithm=algorithm,
+        sensor_rate=sensor_rate,
+        nav_rate=nr,
+        output_rate=float(output_rate),
         sources=names,
         vertical=vc,
-        nav_rate=nr,
+        truth_lat=truth.lat,
+        truth_alt=truth.alt,
+        earth=earth,
+        nav=nav,
     )
+
+
+@dataclass(frozen=True)
+class NavigatorStates:
+    """The navigator's state at the output epochs of one run.
+
+    Attributes
+    ----------
+    q_cb : ndarray, shape (n, 4)
+        Body-to-computational-frame quaternion.
+    v_c : ndarray, shape (n, 3)
+        Velocity in the computational (wander-azimuth) frame, m/s.
+    C_e_c : ndarray, shape (n, 3, 3)
+        Position direction-cosine matrix.
+    alt : ndarray, shape (n,)
+        Altitude, m.
+    """
+
+    q_cb: FloatArray
+    v_c: FloatArray
+    C_e_c: FloatArray
+    alt: FloatArray
 
 
 def navigation_errors(

@@ -15,6 +15,28 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _lag(x, i, first, b0, b1, beta, x_prev, z_prev):  # pragma: no cover - compiled
+    """One sample of the first-order lag of axis ``i`` (steady state at the first sample)."""
+    if first:
+        x_prev[i] = x
+        z_prev[i] = x
+    z = b0[i] * x + b1[i] * x_prev[i] + beta[i] * z_prev[i]
+    x_prev[i] = x
+    z_prev[i] = z
+    return z
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _reciprocals(dt, weight):  # pragma: no cover - compiled
+    """``1 / dt`` and the inverse pulse weights (0 where an axis is not quantized)."""
+    inv_weight = np.zeros(3)
+    for i in range(3):
+        if weight[i] > 0.0:
+            inv_weight[i] = 1.0 / weight[i]
+    return 1.0 / dt, inv_weight
+
+
 @njit(cache=True, nogil=True)
 def gyro_kernel(
     dth,
@@ -47,11 +69,7 @@ def gyro_kernel(
     rem = rem0.copy()
     sqdt = math.sqrt(dt)
     # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
-    inv_dt = 1.0 / dt
-    inv_weight = np.zeros(3)
-    for i in range(3):
-        if weight[i] > 0.0:
-            inv_weight[i] = 1.0 / weight[i]
+    inv_dt, inv_weight = _reciprocals(dt, weight)
     # terms that are off are skipped, not multiplied by zero: the same numbers (adding a zero
     # product leaves a finite sum unchanged), fewer operations and no division by dt when unused
     has_noise = noise.shape[0] == n
@@ -71,13 +89,7 @@ def gyro_kernel(
         if any_lag:
             for i in range(3):
                 if lagged[i]:
-                    if k == 0:
-                        x_prev[i] = x[i]
-                        z_prev[i] = x[i]
-                    z = lag_b0[i] * x[i] + lag_b1[i] * x_prev[i] + lag_beta[i] * z_prev[i]
-                    x_prev[i] = x[i]
-                    z_prev[i] = z
-                    x[i] = z
+                    x[i] = _lag(x[i], i, k == 0, lag_b0, lag_b1, lag_beta, x_prev, z_prev)
         if has_dk:
             for j in range(3):
                 acc[j] = dv[k, j] * inv_dt
@@ -118,11 +130,7 @@ def accel_kernel(
     rem = rem0.copy()
     sqdt = math.sqrt(dt)
     # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
-    inv_dt = 1.0 / dt
-    inv_weight = np.zeros(3)
-    for i in range(3):
-        if weight[i] > 0.0:
-            inv_weight[i] = 1.0 / weight[i]
+    inv_dt, inv_weight = _reciprocals(dt, weight)
     has_noise = noise.shape[0] == n
     has_markov = markov.shape[0] == n
     has_mis = mis.any()
@@ -140,13 +148,7 @@ def accel_kernel(
             x[i] = v
         for i in range(3):
             if lagged[i]:
-                if k == 0:
-                    x_prev[i] = x[i]
-                    z_prev[i] = x[i]
-                z = lag_b0[i] * x[i] + lag_b1[i] * x_prev[i] + lag_beta[i] * z_prev[i]
-                x_prev[i] = x[i]
-                z_prev[i] = z
-                x[i] = z
+                x[i] = _lag(x[i], i, k == 0, lag_b0, lag_b1, lag_beta, x_prev, z_prev)
             x[i] += bias[i] * dt
             if has_markov:
                 x[i] += markov[k, i] * dt

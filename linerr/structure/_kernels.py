@@ -158,6 +158,34 @@ def _rot(
     return x0 + a * c0 + b * d0, x1 + a * c1 + b * d1, x2 + a * c2 + b * d2
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _modal_motion(
+    k: int,
+    eta: FloatArray,
+    eta_dot: FloatArray,
+    eta_ddot: FloatArray,
+    rot_axis: NDArray[np.intp],
+    rot_coef: FloatArray,
+    disp_axis: NDArray[np.intp],
+    disp_coef: FloatArray,
+    mot: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """The station's motion at fine point ``k`` into ``mot`` (15): beta, beta_dot, u, u_dot,
+    u_ddot, each (3,), the modes added in order (:func:`modal_sum` at one point)."""
+    for i in range(15):
+        mot[i] = 0.0
+    for j in range(eta.shape[1]):
+        ia = rot_axis[j]
+        iu = disp_axis[j]
+        cb = rot_coef[j]
+        cu = disp_coef[j]
+        mot[ia] += cb * eta[k, j]
+        mot[3 + ia] += cb * eta_dot[k, j]
+        mot[6 + iu] += cu * eta[k, j]
+        mot[9 + iu] += cu * eta_dot[k, j]
+        mot[12 + iu] += cu * eta_ddot[k, j]
+
+
 @njit(cache=True, nogil=True)
 def _integrands(
     k: int,
@@ -178,18 +206,7 @@ def _integrands(
 ) -> None:  # pragma: no cover - compiled
     """Motion (``mot``: beta, beta_dot, u, u_dot, u_ddot) and the increment integrands
     (``out``: g1, a1, g2, a2) at fine point ``k``, in :func:`sensor_increments`' order."""
-    for i in range(15):
-        mot[i] = 0.0
-    for j in range(eta.shape[1]):
-        ia = rot_axis[j]
-        iu = disp_axis[j]
-        cb = rot_coef[j]
-        cu = disp_coef[j]
-        mot[ia] += cb * eta[k, j]
-        mot[3 + ia] += cb * eta_dot[k, j]
-        mot[6 + iu] += cu * eta[k, j]
-        mot[9 + iu] += cu * eta_dot[k, j]
-        mot[12 + iu] += cu * eta_ddot[k, j]
+    _modal_motion(k, eta, eta_dot, eta_ddot, rot_axis, rot_coef, disp_axis, disp_coef, mot)
     b0, b1, b2 = mot[0], mot[1], mot[2]
     bd0, bd1, bd2 = mot[3], mot[4], mot[5]
     u0, u1, u2 = mot[6], mot[7], mot[8]
@@ -425,18 +442,7 @@ def sensed_motion(
     """
     mot = np.empty(15)
     for k in range(eta.shape[0]):
-        for i in range(15):
-            mot[i] = 0.0
-        for j in range(eta.shape[1]):
-            ia = rot_axis[j]
-            iu = disp_axis[j]
-            cb = rot_coef[j]
-            cu = disp_coef[j]
-            mot[ia] += cb * eta[k, j]
-            mot[3 + ia] += cb * eta_dot[k, j]
-            mot[6 + iu] += cu * eta[k, j]
-            mot[9 + iu] += cu * eta_dot[k, j]
-            mot[12 + iu] += cu * eta_ddot[k, j]
+        _modal_motion(k, eta, eta_dot, eta_ddot, rot_axis, rot_coef, disp_axis, disp_coef, mot)
         b0, b1, b2 = mot[0], mot[1], mot[2]
         bd0, bd1, bd2 = mot[3], mot[4], mot[5]
         rr0, rr1, rr2 = mot[6] + r0[0], mot[7] + r0[1], mot[8] + r0[2]
