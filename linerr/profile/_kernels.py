@@ -154,10 +154,12 @@ def _state(
     holds the piece hints (4 channels, position)."""
     for c in range(4):
         idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
-    V, V_d, _ = _channel(ch, 0, idx[0], t)
-    gamma, gamma_d, gamma_dd = _channel(ch, 1, idx[1], t)
-    psi, psi_d, psi_dd = _channel(ch, 2, idx[2], t)
-    snap, snap_d, _ = _channel(ch, 3, idx[3], t)
+    # channel numbers as np.intp: a literal argument would compile one _channel per value
+    c0 = np.intp(0)
+    V, V_d, _ = _channel(ch, c0, idx[0], t)
+    gamma, gamma_d, gamma_dd = _channel(ch, c0 + 1, idx[1], t)
+    psi, psi_d, psi_dd = _channel(ch, c0 + 2, idx[2], t)
+    snap, snap_d, _ = _channel(ch, c0 + 3, idx[3], t)
     g_ref = earth[9]
     # coordination bank (controls.coordination)
     cg = math.cos(gamma)
@@ -311,7 +313,7 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
     basis = np.empty(m + 1)
     stride = m + 2
     n_pos = edges.shape[0] - 1
-    p = 0
+    p = np.intp(0)  # not a literal 0: that would compile a second _find
     for k in range(n):
         for j in range(9):
             out[k, j] = res[k, j]
@@ -343,7 +345,7 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
             basis[1] = y
         for i in range(2, m + 1):
             basis[i] = (basis[i - 1] * y * (2 * i - 1) - basis[i - 2] * (i - 1)) / i
-        lat_u = _legendre_series(leg, p, 0, basis, m)
+        lat_u = _legendre_series(leg, p, 0 * stride, basis, m)  # not a literal (one compile)
         lon = _legendre_series(leg, p, stride, basis, m)
         alt = _legendre_series(leg, p, 2 * stride, basis, m)
         wander = _legendre_series(leg, p, 3 * stride, basis, m)

@@ -210,7 +210,9 @@ def propagate_responses(
     S = X0.shape[1]
     X = np.zeros((K + 1, n, S))
     Y = np.zeros((K + 1, n_out, S))
-    X[0] = X0
+    for i in range(n):  # element by element: a slice assignment compiles numba's
+        for s in range(S):  # broadcast-error messages (string formatting, ~4 s on a fresh cache)
+            X[0, i, s] = X0[i, s]
     for k in range(K + 1):
         for i in range(n_out):
             for j in range(n):
