@@ -154,8 +154,8 @@ def _state(
     holds the piece hints (4 channels, position)."""
     for c in range(4):
         idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
-    # channel numbers as np.intp: a literal argument would compile one _channel per value
-    c0 = np.intp(0)
+    # channel numbers not literal: a literal argument would compile one _channel per value
+    c0 = int(np.intp(0))
     V, V_d, _ = _channel(ch, c0, idx[0], t)
     gamma, gamma_d, gamma_dd = _channel(ch, c0 + 1, idx[1], t)
     psi, psi_d, psi_dd = _channel(ch, c0 + 2, idx[2], t)
@@ -313,7 +313,7 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
     basis = np.empty(m + 1)
     stride = m + 2
     n_pos = edges.shape[0] - 1
-    p = np.intp(0)  # not a literal 0: that would compile a second _find
+    p = int(np.intp(0))  # not a literal 0: that would compile a second _find
     for k in range(n):
         for j in range(9):
             out[k, j] = res[k, j]
