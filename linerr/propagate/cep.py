@@ -58,29 +58,48 @@ def probability_within(radius: ArrayLike, l1: ArrayLike, l2: ArrayLike) -> Float
         ``P(|x| <= radius)``.
     """
     r = np.asarray(radius, dtype=float)[..., None]
+    return _within(r, *_nodes(l1, l2))
+
+
+def _nodes(l1: ArrayLike, l2: ArrayLike) -> tuple[NDArray[np.bool_], FloatArray]:
+    """The radius-free part of :func:`probability_within`: where the variance along each node
+    direction, ``s = l1 cos^2 t + l2 sin^2 t``, is positive, and ``2 s`` there (1 elsewhere)."""
     a = np.asarray(l1, dtype=float)[..., None]
     b = np.asarray(l2, dtype=float)[..., None]
     t = (np.arange(_N_THETA) + 0.5) * (0.5 * np.pi / _N_THETA)
     s = a * np.cos(t) ** 2 + b * np.sin(t) ** 2
+    positive = s > 0.0
+    return positive, 2.0 * np.where(positive, s, 1.0)
+
+
+def _within(r: FloatArray, positive: NDArray[np.bool_], den: FloatArray) -> FloatArray:
+    """:func:`probability_within` at radii ``r`` (..., 1) from :func:`_nodes`."""
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        ex = np.where(s > 0.0, np.exp(-(r**2) / (2.0 * np.where(s > 0.0, s, 1.0))), 0.0)
+        ex = np.where(positive, np.exp(-(r**2) / den), 0.0)
     out: FloatArray = 1.0 - ex.mean(axis=-1)
     return out
 
 
 @lru_cache(maxsize=1)
 def _fit() -> FloatArray:
-    """Chebyshev coefficients of ``c`` in the axis ratio ``rho = sqrt(u)`` (``x = 2 rho - 1``)."""
+    """Chebyshev coefficients of ``c`` in the axis ratio ``rho = sqrt(u)`` (``x = 2 rho - 1``).
+
+    The bisection stops where no bracket moves any more (the midpoint of two adjacent floats is
+    one of them), at most 60 halvings: the same brackets as 60 halvings, in about 53; the node
+    terms are computed once (they do not depend on the radius)."""
     x = np.cos(np.pi * (np.arange(_DEGREE + 1) + 0.5) / (_DEGREE + 1))
     u = (0.5 * (x + 1.0)) ** 2
     lo = np.full_like(u, 0.5)
     hi = np.full_like(u, 1.5)
+    nodes = _nodes(np.ones_like(u), u)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        p = probability_within(mid, np.ones_like(u), u)
-        below = p < 0.5
-        lo = np.where(below, mid, lo)
-        hi = np.where(below, hi, mid)
+        below = _within(mid[..., None], *nodes) < 0.5
+        lo_next = np.where(below, mid, lo)
+        hi_next = np.where(below, hi, mid)
+        if np.array_equal(lo_next, lo) and np.array_equal(hi_next, hi):
+            break
+        lo, hi = lo_next, hi_next
     c = 0.5 * (lo + hi)
     coef: FloatArray = np.asarray(cheb.chebfit(x, c, _DEGREE), dtype=np.float64)
     return coef
