@@ -38,42 +38,50 @@ def readonly_contiguous(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
 
 
 @njit(cache=True, inline="always")
-def _dot_rows(per_unit: Array, r: int, j0: int, V: Array, m: int, width: int, acc: Array) -> None:
-    """``acc[:width] = sum_i per_unit[r, j0 + i] V[i, :width]`` (i ascending), accumulated in a
-    local tuple-free register block: the sums are added in the same order as a plain loop, so
-    the result is bit-identical, but the partial sums never go through memory."""
+def _dot12(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
+    """``acc[:12] = sum_i per_unit[r, j0 + i] V[i, :12]`` (i ascending) in registers."""
     a0 = a1 = a2 = a3 = a4 = a5 = 0.0
     b0 = b1 = b2 = b3 = b4 = b5 = 0.0
-    if width == 12:
-        for i in range(m):
-            u = per_unit[r, j0 + i]
-            a0 += u * V[i, 0]
-            a1 += u * V[i, 1]
-            a2 += u * V[i, 2]
-            a3 += u * V[i, 3]
-            a4 += u * V[i, 4]
-            a5 += u * V[i, 5]
-            b0 += u * V[i, 6]
-            b1 += u * V[i, 7]
-            b2 += u * V[i, 8]
-            b3 += u * V[i, 9]
-            b4 += u * V[i, 10]
-            b5 += u * V[i, 11]
-        acc[6] = b0
-        acc[7] = b1
-        acc[8] = b2
-        acc[9] = b3
-        acc[10] = b4
-        acc[11] = b5
-    else:
-        for i in range(m):
-            u = per_unit[r, j0 + i]
-            a0 += u * V[i, 0]
-            a1 += u * V[i, 1]
-            a2 += u * V[i, 2]
-            a3 += u * V[i, 3]
-            a4 += u * V[i, 4]
-            a5 += u * V[i, 5]
+    for i in range(m):
+        u = per_unit[r, j0 + i]
+        a0 += u * V[i, 0]
+        a1 += u * V[i, 1]
+        a2 += u * V[i, 2]
+        a3 += u * V[i, 3]
+        a4 += u * V[i, 4]
+        a5 += u * V[i, 5]
+        b0 += u * V[i, 6]
+        b1 += u * V[i, 7]
+        b2 += u * V[i, 8]
+        b3 += u * V[i, 9]
+        b4 += u * V[i, 10]
+        b5 += u * V[i, 11]
+    acc[0] = a0
+    acc[1] = a1
+    acc[2] = a2
+    acc[3] = a3
+    acc[4] = a4
+    acc[5] = a5
+    acc[6] = b0
+    acc[7] = b1
+    acc[8] = b2
+    acc[9] = b3
+    acc[10] = b4
+    acc[11] = b5
+
+
+@njit(cache=True, inline="always")
+def _dot6(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
+    """``acc[:6] = sum_i per_unit[r, j0 + i] V[i, :6]`` (i ascending) in registers."""
+    a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+    for i in range(m):
+        u = per_unit[r, j0 + i]
+        a0 += u * V[i, 0]
+        a1 += u * V[i, 1]
+        a2 += u * V[i, 2]
+        a3 += u * V[i, 3]
+        a4 += u * V[i, 4]
+        a5 += u * V[i, 5]
     acc[0] = a0
     acc[1] = a1
     acc[2] = a2
@@ -181,12 +189,12 @@ def input_moments(
             ax = axis[r]
             s = col[r]
             if is_gyro[r]:
-                _dot_rows(per_unit, r, k * m, Vg[ax], m, 12, acc)
+                _dot12(per_unit, r, k * m, Vg[ax], m, acc)
                 for q in range(6):
                     m0[k, q, s] += acc[q]
                     m1[k, q, s] += acc[6 + q]
             else:
-                _dot_rows(per_unit, r, k * m, Va[ax], m, 6, acc)
+                _dot6(per_unit, r, k * m, Va[ax], m, acc)
                 for q in range(3):
                     m0[k, 3 + q, s] += acc[q]
                     m1[k, 3 + q, s] += acc[3 + q]
