@@ -185,7 +185,7 @@ def _correlation(P: FloatArray) -> FloatArray:
     return np.asarray(0.5 * (R + R.T))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _scan_covariance(
     P: FloatArray, symmetry_tol: float, psd_tol: float, stride: int
 ) -> tuple[int, int, int, int, float, int]:  # pragma: no cover - compiled
@@ -322,7 +322,7 @@ def check_dcm(
         raise _fail(quantity, float(t[k_det]), f"improper rotation: det = {det:.6g}")
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _scan_dcm(
     C: FloatArray, tol: float
 ) -> tuple[int, int, float, int, float]:  # pragma: no cover - compiled

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 __all__ = ["sample_frames"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def sample_frames(
     quat_nb: NDArray[np.float64],
     wander: NDArray[np.float64],

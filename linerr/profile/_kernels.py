@@ -52,7 +52,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _find(starts: Array, n: int, t: float, i: int) -> int:
     """Index of the last ``starts[i] <= t`` (0 if none), searched from the hint ``i``: a few
     steps for ordered queries, bisection otherwise (the searchsorted-right-minus-one rule)."""
@@ -75,7 +75,7 @@ def _find(starts: Array, n: int, t: float, i: int) -> int:
     return max(lo - 1, 0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
     """Value and first two derivatives of channel ``c`` in its piece ``i`` at ``t``."""
     tau = t - ch[c, 0, i]
@@ -100,7 +100,7 @@ def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
     return x, x1, x2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _wrap(a: float) -> float:
     """``linerr.attitude.wrap_angle`` of one angle: into (-pi, pi]."""
     if a > -_PI and a <= _PI:
@@ -111,7 +111,7 @@ def _wrap(a: float) -> float:
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _fold_latitude(lat_u: float) -> tuple[float, bool]:
     """Unwrapped latitude (rad) folded into [-pi/2, pi/2], and whether it went over a pole
     (longitude then turns by pi and heading by pi)."""
@@ -123,7 +123,7 @@ def _fold_latitude(lat_u: float) -> tuple[float, bool]:
     return w, False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
     """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
     c_lat = 2
@@ -136,7 +136,7 @@ def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
     return pos[p, c_lat] + s_lat, pos[p, c_alt] + s_alt
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _state(
     t: float,
     ch: Array,
@@ -291,7 +291,7 @@ def truth_rates(
     return res[:, 0:3], res[:, 3:6]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> float:
     """Start value plus the Legendre series of column block ``col`` of piece ``p``."""
     acc = 0.0
@@ -372,7 +372,7 @@ def truth_samples(
     return sample_fields(t, res, edges, pos, m, leg)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _calm_nodes(
     ch: Array, idx: IntArray, t: float, length: float, nodes: int, bounds: Array, g_ref: float
 ) -> int:

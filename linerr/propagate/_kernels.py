@@ -37,7 +37,7 @@ def readonly_contiguous(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
     return view
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _dot12(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
     """``acc[:12] = sum_i per_unit[r, j0 + i] V[i, :12]`` (i ascending) in registers."""
     a0 = a1 = a2 = a3 = a4 = a5 = 0.0
@@ -70,7 +70,7 @@ def _dot12(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> No
     acc[11] = b5
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _dot6(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
     """``acc[:6] = sum_i per_unit[r, j0 + i] V[i, :6]`` (i ascending) in registers."""
     a0 = a1 = a2 = a3 = a4 = a5 = 0.0
@@ -90,7 +90,7 @@ def _dot6(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> Non
     acc[5] = a5
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def input_moments(
     Mg: Array,
     Ma: Array,
@@ -200,7 +200,7 @@ def input_moments(
                     m1[k, 3 + q, s] += acc[3 + q]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def propagate_responses(
     Phi: Array, G0: Array, G1: Array, H: Array, m0: Array, m1: Array, X0: Array
 ) -> tuple[Array, Array]:
@@ -245,7 +245,7 @@ def propagate_responses(
     return X, Y
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def covariance_moments(
     M: Array, var: Array, m: int, dt: float, Q0: Array, Q1: Array, Q2: Array
 ) -> None:
@@ -284,7 +284,7 @@ def covariance_moments(
                 Q2[k, r, c] = s2[r, c]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def propagate_covariance(
     Phi: Array,
     F: Array,
@@ -379,7 +379,7 @@ def propagate_covariance(
     return P, var, cross
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def first_order_hold_lag(x: Array, a0: float, a1: float, beta: float, y0: float) -> Array:
     """``y_k = a0 x_k + a1 x_{k-1} + beta y_{k-1}``, ``y_0 = y0``: a first-order lag of a signal
     linear between its samples (:func:`linerr.baro.lag_coefficients`)."""
