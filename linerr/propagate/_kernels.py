@@ -122,14 +122,16 @@ def input_moments(
     """
     K = m0.shape[0]
     n_src = per_unit.shape[0]
-    Vg = np.zeros((3, m, 12))
-    Va = np.zeros((3, m, 6))
-    D = np.zeros((m, 3))
-    Dp = np.zeros((m, 3))
+    # every entry of these is written before it is read: np.empty, not np.zeros (one
+    # allocation implementation less to compile)
+    Vg = np.empty((3, m, 12))
+    Va = np.empty((3, m, 6))
+    D = np.empty((m, 3))
+    Dp = np.empty((m, 3))
     tau = np.empty(m)
     for i in range(m):
         tau[i] = (m - i - 0.5) * dt
-    acc = np.zeros(12)
+    acc = np.empty(12)
     for k in range(K):
         f0 = fbar[k, 0] * dt
         f1 = fbar[k, 1] * dt
@@ -315,12 +317,13 @@ def propagate_covariance(
     n = Phi.shape[1]
     n_out = H.shape[1]
     P = np.zeros((K + 1, n, n))
-    var = np.zeros((K + 1, n_out))
-    cross = np.zeros(K + 1)
-    T1 = np.zeros((n, n))
-    T2 = np.zeros((n_out, n))
-    FQ = np.zeros((n, 3))
-    FQ2 = np.zeros((n, 3))
+    # written before read (P[0] = 0 is the start): np.empty
+    var = np.empty((K + 1, n_out))
+    cross = np.empty(K + 1)
+    T1 = np.empty((n, n))
+    T2 = np.empty((n_out, n))
+    FQ = np.empty((n, 3))
+    FQ2 = np.empty((n, 3))
     for k in range(K + 1):
         Pk = P[k]
         for i in range(n_out):
