@@ -76,16 +76,17 @@ def _find(starts: Array, n: int, t: float, i: int) -> int:
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
-    """Value and first two derivatives of channel ``c`` in its piece ``i`` at ``t``."""
-    tau = t - ch[c, 0, i]
-    r0 = ch[c, 3, i]
-    x = ch[c, 2, i] + r0 * tau
+def _channel(
+    t0: float, T: float, x0: float, r0: float, d: float, t: float
+) -> tuple[float, float, float]:
+    """Value and first two derivatives at ``t`` of a channel piece (start ``t0``, blend length
+    ``T``, start value ``x0``, start rate ``r0``, rate change ``d``): scalars, so one compiled
+    function serves every channel (the caller reads the piece's row)."""
+    tau = t - t0
+    x = x0 + r0 * tau
     x1 = r0
     x2 = 0.0
-    d = ch[c, 4, i]
     if d != 0.0:
-        T = ch[c, 1, i]
         s = tau / T
         sc = min(max(s, 0.0), 1.0)
         s2 = sc * sc
@@ -154,12 +155,18 @@ def _state(
     holds the piece hints (4 channels, position)."""
     for c in range(4):
         idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
-    # channel numbers not literal: a literal argument would compile one _channel per value
-    c0 = int(np.intp(0))
-    V, V_d, _ = _channel(ch, c0, idx[0], t)
-    gamma, gamma_d, gamma_dd = _channel(ch, c0 + 1, idx[1], t)
-    psi, psi_d, psi_dd = _channel(ch, c0 + 2, idx[2], t)
-    snap, snap_d, _ = _channel(ch, c0 + 3, idx[3], t)
+    i = idx[0]
+    V, V_d, _ = _channel(ch[0, 0, i], ch[0, 1, i], ch[0, 2, i], ch[0, 3, i], ch[0, 4, i], t)
+    i = idx[1]
+    gamma, gamma_d, gamma_dd = _channel(
+        ch[1, 0, i], ch[1, 1, i], ch[1, 2, i], ch[1, 3, i], ch[1, 4, i], t
+    )
+    i = idx[2]
+    psi, psi_d, psi_dd = _channel(
+        ch[2, 0, i], ch[2, 1, i], ch[2, 2, i], ch[2, 3, i], ch[2, 4, i], t
+    )
+    i = idx[3]
+    snap, snap_d, _ = _channel(ch[3, 0, i], ch[3, 1, i], ch[3, 2, i], ch[3, 3, i], ch[3, 4, i], t)
     g_ref = earth[9]
     # coordination bank (controls.coordination)
     cg = math.cos(gamma)
@@ -292,15 +299,6 @@ def truth_rates(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> float:
-    """Start value plus the Legendre series of column block ``col`` of piece ``p``."""
-    acc = 0.0
-    for j in range(m + 1):
-        acc += basis[j] * leg[p, col + 1 + j]
-    return leg[p, col] + acc
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
 def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: Array) -> Array:
     """A trajectory's sample fields from :func:`truth_points` (``full``) at ``t``, (n, 20):
     omega_ib_b (0:3), f_b (3:6), vel_n (6:9), Euler angles roll, pitch, yaw (9:12, wrapped),
@@ -345,10 +343,19 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
             basis[1] = y
         for i in range(2, m + 1):
             basis[i] = (basis[i - 1] * y * (2 * i - 1) - basis[i - 2] * (i - 1)) / i
-        lat_u = _legendre_series(leg, p, 0 * stride, basis, m)  # not a literal (one compile)
-        lon = _legendre_series(leg, p, stride, basis, m)
-        alt = _legendre_series(leg, p, 2 * stride, basis, m)
-        wander = _legendre_series(leg, p, 3 * stride, basis, m)
+        # the four Legendre series (start value plus the sum in ascending order, as
+        # TruthModel.position), summed side by side
+        s_lat = s_lon = s_alt = s_wan = 0.0
+        for j in range(m + 1):
+            bj = basis[j]
+            s_lat += bj * leg[p, 1 + j]
+            s_lon += bj * leg[p, stride + 1 + j]
+            s_alt += bj * leg[p, 2 * stride + 1 + j]
+            s_wan += bj * leg[p, 3 * stride + 1 + j]
+        lat_u = leg[p, 0] + s_lat
+        lon = leg[p, stride] + s_lon
+        alt = leg[p, 2 * stride] + s_alt
+        wander = leg[p, 3 * stride] + s_wan
         lat, flip = _fold_latitude(lat_u)
         out[k, 16] = lat
         out[k, 17] = lon + _PI if flip else lon
