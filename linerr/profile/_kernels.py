@@ -124,19 +124,6 @@ def _fold_latitude(lat_u: float) -> tuple[float, bool]:
     return w, False
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
-    """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
-    c_lat = 2
-    c_alt = 2 + (m + 2)
-    s_lat = pos[p, c_lat + 1 + m]
-    s_alt = pos[p, c_alt + 1 + m]
-    for j in range(m - 1, -1, -1):
-        s_lat = s_lat * y + pos[p, c_lat + 1 + j]
-        s_alt = s_alt * y + pos[p, c_alt + 1 + j]
-    return pos[p, c_lat] + s_lat, pos[p, c_alt] + s_alt
-
-
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _state(
     t: float,
@@ -187,7 +174,15 @@ def _state(
     p = _find(edges, n_pos, t, idx[4])
     idx[4] = p
     y = (t - pos[p, 0]) / pos[p, 1]
-    lat_u, alt = _horner2(pos, p, y, m)
+    # latitude and altitude: start value plus the power series in y (Horner)
+    c_alt = 2 + (m + 2)
+    s_lat = pos[p, 3 + m]
+    s_alt = pos[p, c_alt + 1 + m]
+    for j in range(m - 1, -1, -1):
+        s_lat = s_lat * y + pos[p, 3 + j]
+        s_alt = s_alt * y + pos[p, c_alt + 1 + j]
+    lat_u = pos[p, 2] + s_lat
+    alt = pos[p, c_alt] + s_alt
     lat, flip = _fold_latitude(lat_u)
     if flip:
         psi = psi + _PI
