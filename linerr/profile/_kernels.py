@@ -52,7 +52,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _find(starts: Array, n: int, t: float, i: int) -> int:
     """Index of the last ``starts[i] <= t`` (0 if none), searched from the hint ``i``: a few
     steps for ordered queries, bisection otherwise (the searchsorted-right-minus-one rule)."""
@@ -75,17 +75,18 @@ def _find(starts: Array, n: int, t: float, i: int) -> int:
     return max(lo - 1, 0)
 
 
-@njit(cache=True)
-def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
-    """Value and first two derivatives of channel ``c`` in its piece ``i`` at ``t``."""
-    tau = t - ch[c, 0, i]
-    r0 = ch[c, 3, i]
-    x = ch[c, 2, i] + r0 * tau
+@njit(cache=True, nogil=True, error_model="numpy")
+def _channel(
+    t0: float, T: float, x0: float, r0: float, d: float, t: float
+) -> tuple[float, float, float]:
+    """Value and first two derivatives at ``t`` of a channel piece (start ``t0``, blend length
+    ``T``, start value ``x0``, start rate ``r0``, rate change ``d``): scalars, so one compiled
+    function serves every channel (the caller reads the piece's row)."""
+    tau = t - t0
+    x = x0 + r0 * tau
     x1 = r0
     x2 = 0.0
-    d = ch[c, 4, i]
     if d != 0.0:
-        T = ch[c, 1, i]
         s = tau / T
         sc = min(max(s, 0.0), 1.0)
         s2 = sc * sc
@@ -100,7 +101,7 @@ def _channel(ch: Array, c: int, i: int, t: float) -> tuple[float, float, float]:
     return x, x1, x2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _wrap(a: float) -> float:
     """``linerr.attitude.wrap_angle`` of one angle: into (-pi, pi]."""
     if a > -_PI and a <= _PI:
@@ -111,7 +112,7 @@ def _wrap(a: float) -> float:
     return w
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _fold_latitude(lat_u: float) -> tuple[float, bool]:
     """Unwrapped latitude (rad) folded into [-pi/2, pi/2], and whether it went over a pole
     (longitude then turns by pi and heading by pi)."""
@@ -123,20 +124,7 @@ def _fold_latitude(lat_u: float) -> tuple[float, bool]:
     return w, False
 
 
-@njit(cache=True)
-def _horner2(pos: Array, p: int, y: float, m: int) -> tuple[float, float]:
-    """Latitude and altitude at ``y`` of piece ``p``: start value plus the power series."""
-    c_lat = 2
-    c_alt = 2 + (m + 2)
-    s_lat = pos[p, c_lat + 1 + m]
-    s_alt = pos[p, c_alt + 1 + m]
-    for j in range(m - 1, -1, -1):
-        s_lat = s_lat * y + pos[p, c_lat + 1 + j]
-        s_alt = s_alt * y + pos[p, c_alt + 1 + j]
-    return pos[p, c_lat] + s_lat, pos[p, c_alt] + s_alt
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _state(
     t: float,
     ch: Array,
@@ -154,10 +142,18 @@ def _state(
     holds the piece hints (4 channels, position)."""
     for c in range(4):
         idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
-    V, V_d, _ = _channel(ch, 0, idx[0], t)
-    gamma, gamma_d, gamma_dd = _channel(ch, 1, idx[1], t)
-    psi, psi_d, psi_dd = _channel(ch, 2, idx[2], t)
-    snap, snap_d, _ = _channel(ch, 3, idx[3], t)
+    i = idx[0]
+    V, V_d, _ = _channel(ch[0, 0, i], ch[0, 1, i], ch[0, 2, i], ch[0, 3, i], ch[0, 4, i], t)
+    i = idx[1]
+    gamma, gamma_d, gamma_dd = _channel(
+        ch[1, 0, i], ch[1, 1, i], ch[1, 2, i], ch[1, 3, i], ch[1, 4, i], t
+    )
+    i = idx[2]
+    psi, psi_d, psi_dd = _channel(
+        ch[2, 0, i], ch[2, 1, i], ch[2, 2, i], ch[2, 3, i], ch[2, 4, i], t
+    )
+    i = idx[3]
+    snap, snap_d, _ = _channel(ch[3, 0, i], ch[3, 1, i], ch[3, 2, i], ch[3, 3, i], ch[3, 4, i], t)
     g_ref = earth[9]
     # coordination bank (controls.coordination)
     cg = math.cos(gamma)
@@ -178,7 +174,15 @@ def _state(
     p = _find(edges, n_pos, t, idx[4])
     idx[4] = p
     y = (t - pos[p, 0]) / pos[p, 1]
-    lat_u, alt = _horner2(pos, p, y, m)
+    # latitude and altitude: start value plus the power series in y (Horner)
+    c_alt = 2 + (m + 2)
+    s_lat = pos[p, 3 + m]
+    s_alt = pos[p, c_alt + 1 + m]
+    for j in range(m - 1, -1, -1):
+        s_lat = s_lat * y + pos[p, 3 + j]
+        s_alt = s_alt * y + pos[p, c_alt + 1 + j]
+    lat_u = pos[p, 2] + s_lat
+    alt = pos[p, c_alt] + s_alt
     lat, flip = _fold_latitude(lat_u)
     if flip:
         psi = psi + _PI
@@ -262,7 +266,7 @@ def _state(
         out[11] = psi
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def truth_points(
     t: Array, full: bool, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
 ) -> Array:
@@ -289,16 +293,7 @@ def truth_rates(
     return res[:, 0:3], res[:, 3:6]
 
 
-@njit(cache=True)
-def _legendre_series(leg: Array, p: int, col: int, basis: Array, m: int) -> float:
-    """Start value plus the Legendre series of column block ``col`` of piece ``p``."""
-    acc = 0.0
-    for j in range(m + 1):
-        acc += basis[j] * leg[p, col + 1 + j]
-    return leg[p, col] + acc
-
-
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: Array) -> Array:
     """A trajectory's sample fields from :func:`truth_points` (``full``) at ``t``, (n, 20):
     omega_ib_b (0:3), f_b (3:6), vel_n (6:9), Euler angles roll, pitch, yaw (9:12, wrapped),
@@ -311,7 +306,7 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
     basis = np.empty(m + 1)
     stride = m + 2
     n_pos = edges.shape[0] - 1
-    p = 0
+    p = int(np.intp(0))  # not a literal 0: that would compile a second _find
     for k in range(n):
         for j in range(9):
             out[k, j] = res[k, j]
@@ -343,10 +338,19 @@ def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: A
             basis[1] = y
         for i in range(2, m + 1):
             basis[i] = (basis[i - 1] * y * (2 * i - 1) - basis[i - 2] * (i - 1)) / i
-        lat_u = _legendre_series(leg, p, 0, basis, m)
-        lon = _legendre_series(leg, p, stride, basis, m)
-        alt = _legendre_series(leg, p, 2 * stride, basis, m)
-        wander = _legendre_series(leg, p, 3 * stride, basis, m)
+        # the four Legendre series (start value plus the sum in ascending order, as
+        # TruthModel.position), summed side by side
+        s_lat = s_lon = s_alt = s_wan = 0.0
+        for j in range(m + 1):
+            bj = basis[j]
+            s_lat += bj * leg[p, 1 + j]
+            s_lon += bj * leg[p, stride + 1 + j]
+            s_alt += bj * leg[p, 2 * stride + 1 + j]
+            s_wan += bj * leg[p, 3 * stride + 1 + j]
+        lat_u = leg[p, 0] + s_lat
+        lon = leg[p, stride] + s_lon
+        alt = leg[p, 2 * stride] + s_alt
+        wander = leg[p, 3 * stride] + s_wan
         lat, flip = _fold_latitude(lat_u)
         out[k, 16] = lat
         out[k, 17] = lon + _PI if flip else lon
@@ -370,7 +374,7 @@ def truth_samples(
     return sample_fields(t, res, edges, pos, m, leg)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _calm_nodes(
     ch: Array, idx: IntArray, t: float, length: float, nodes: int, bounds: Array, g_ref: float
 ) -> int:
@@ -411,7 +415,7 @@ def _calm_nodes(
     return nodes
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def quadrature_points(
     a: Array,
     b: Array,
@@ -455,7 +459,7 @@ def quadrature_points(
     return tq, wq, counts
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def sum_increments(
     rates: Array, wq: Array, counts: IntArray, first: IntArray
 ) -> tuple[Array, Array]:

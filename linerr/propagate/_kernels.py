@@ -37,43 +37,51 @@ def readonly_contiguous(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
     return view
 
 
-@njit(cache=True, inline="always")
-def _dot_rows(per_unit: Array, r: int, j0: int, V: Array, m: int, width: int, acc: Array) -> None:
-    """``acc[:width] = sum_i per_unit[r, j0 + i] V[i, :width]`` (i ascending), accumulated in a
-    local tuple-free register block: the sums are added in the same order as a plain loop, so
-    the result is bit-identical, but the partial sums never go through memory."""
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _dot12(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
+    """``acc[:12] = sum_i per_unit[r, j0 + i] V[i, :12]`` (i ascending) in registers."""
     a0 = a1 = a2 = a3 = a4 = a5 = 0.0
     b0 = b1 = b2 = b3 = b4 = b5 = 0.0
-    if width == 12:
-        for i in range(m):
-            u = per_unit[r, j0 + i]
-            a0 += u * V[i, 0]
-            a1 += u * V[i, 1]
-            a2 += u * V[i, 2]
-            a3 += u * V[i, 3]
-            a4 += u * V[i, 4]
-            a5 += u * V[i, 5]
-            b0 += u * V[i, 6]
-            b1 += u * V[i, 7]
-            b2 += u * V[i, 8]
-            b3 += u * V[i, 9]
-            b4 += u * V[i, 10]
-            b5 += u * V[i, 11]
-        acc[6] = b0
-        acc[7] = b1
-        acc[8] = b2
-        acc[9] = b3
-        acc[10] = b4
-        acc[11] = b5
-    else:
-        for i in range(m):
-            u = per_unit[r, j0 + i]
-            a0 += u * V[i, 0]
-            a1 += u * V[i, 1]
-            a2 += u * V[i, 2]
-            a3 += u * V[i, 3]
-            a4 += u * V[i, 4]
-            a5 += u * V[i, 5]
+    for i in range(m):
+        u = per_unit[r, j0 + i]
+        a0 += u * V[i, 0]
+        a1 += u * V[i, 1]
+        a2 += u * V[i, 2]
+        a3 += u * V[i, 3]
+        a4 += u * V[i, 4]
+        a5 += u * V[i, 5]
+        b0 += u * V[i, 6]
+        b1 += u * V[i, 7]
+        b2 += u * V[i, 8]
+        b3 += u * V[i, 9]
+        b4 += u * V[i, 10]
+        b5 += u * V[i, 11]
+    acc[0] = a0
+    acc[1] = a1
+    acc[2] = a2
+    acc[3] = a3
+    acc[4] = a4
+    acc[5] = a5
+    acc[6] = b0
+    acc[7] = b1
+    acc[8] = b2
+    acc[9] = b3
+    acc[10] = b4
+    acc[11] = b5
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _dot6(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> None:
+    """``acc[:6] = sum_i per_unit[r, j0 + i] V[i, :6]`` (i ascending) in registers."""
+    a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+    for i in range(m):
+        u = per_unit[r, j0 + i]
+        a0 += u * V[i, 0]
+        a1 += u * V[i, 1]
+        a2 += u * V[i, 2]
+        a3 += u * V[i, 3]
+        a4 += u * V[i, 4]
+        a5 += u * V[i, 5]
     acc[0] = a0
     acc[1] = a1
     acc[2] = a2
@@ -82,7 +90,7 @@ def _dot_rows(per_unit: Array, r: int, j0: int, V: Array, m: int, width: int, ac
     acc[5] = a5
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def input_moments(
     Mg: Array,
     Ma: Array,
@@ -114,14 +122,16 @@ def input_moments(
     """
     K = m0.shape[0]
     n_src = per_unit.shape[0]
-    Vg = np.zeros((3, m, 12))
-    Va = np.zeros((3, m, 6))
-    D = np.zeros((m, 3))
-    Dp = np.zeros((m, 3))
+    # every entry of these is written before it is read: np.empty, not np.zeros (one
+    # allocation implementation less to compile)
+    Vg = np.empty((3, m, 12))
+    Va = np.empty((3, m, 6))
+    D = np.empty((m, 3))
+    Dp = np.empty((m, 3))
     tau = np.empty(m)
     for i in range(m):
         tau[i] = (m - i - 0.5) * dt
-    acc = np.zeros(12)
+    acc = np.empty(12)
     for k in range(K):
         f0 = fbar[k, 0] * dt
         f1 = fbar[k, 1] * dt
@@ -181,18 +191,18 @@ def input_moments(
             ax = axis[r]
             s = col[r]
             if is_gyro[r]:
-                _dot_rows(per_unit, r, k * m, Vg[ax], m, 12, acc)
+                _dot12(per_unit, r, k * m, Vg[ax], m, acc)
                 for q in range(6):
                     m0[k, q, s] += acc[q]
                     m1[k, q, s] += acc[6 + q]
             else:
-                _dot_rows(per_unit, r, k * m, Va[ax], m, 6, acc)
+                _dot6(per_unit, r, k * m, Va[ax], m, acc)
                 for q in range(3):
                     m0[k, 3 + q, s] += acc[q]
                     m1[k, 3 + q, s] += acc[3 + q]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def propagate_responses(
     Phi: Array, G0: Array, G1: Array, H: Array, m0: Array, m1: Array, X0: Array
 ) -> tuple[Array, Array]:
@@ -210,7 +220,9 @@ def propagate_responses(
     S = X0.shape[1]
     X = np.zeros((K + 1, n, S))
     Y = np.zeros((K + 1, n_out, S))
-    X[0] = X0
+    for i in range(n):  # element by element: a slice assignment compiles numba's
+        for s in range(S):  # broadcast-error messages (string formatting, ~4 s on a fresh cache)
+            X[0, i, s] = X0[i, s]
     for k in range(K + 1):
         for i in range(n_out):
             for j in range(n):
@@ -235,7 +247,7 @@ def propagate_responses(
     return X, Y
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def covariance_moments(
     M: Array, var: Array, m: int, dt: float, Q0: Array, Q1: Array, Q2: Array
 ) -> None:
@@ -274,7 +286,7 @@ def covariance_moments(
                 Q2[k, r, c] = s2[r, c]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def propagate_covariance(
     Phi: Array,
     F: Array,
@@ -305,12 +317,13 @@ def propagate_covariance(
     n = Phi.shape[1]
     n_out = H.shape[1]
     P = np.zeros((K + 1, n, n))
-    var = np.zeros((K + 1, n_out))
-    cross = np.zeros(K + 1)
-    T1 = np.zeros((n, n))
-    T2 = np.zeros((n_out, n))
-    FQ = np.zeros((n, 3))
-    FQ2 = np.zeros((n, 3))
+    # written before read (P[0] = 0 is the start): np.empty
+    var = np.empty((K + 1, n_out))
+    cross = np.empty(K + 1)
+    T1 = np.empty((n, n))
+    T2 = np.empty((n_out, n))
+    FQ = np.empty((n, 3))
+    FQ2 = np.empty((n, 3))
     for k in range(K + 1):
         Pk = P[k]
         for i in range(n_out):
@@ -369,7 +382,7 @@ def propagate_covariance(
     return P, var, cross
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def first_order_hold_lag(x: Array, a0: float, a1: float, beta: float, y0: float) -> Array:
     """``y_k = a0 x_k + a1 x_{k-1} + beta y_{k-1}``, ``y_0 = y0``: a first-order lag of a signal
     linear between its samples (:func:`linerr.baro.lag_coefficients`)."""
