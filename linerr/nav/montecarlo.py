@@ -469,26 +469,29 @@ def monte_carlo(
         chunk_size = max(1, math.ceil(n_runs / (8 * w)))
     chunk_size = _check_int("chunk_size", chunk_size, 1)
 
-    data = np.empty((n_runs, len(OUTPUT_NAMES), job.n_instants))
+    # one contiguous (n_runs, n_time) array per output, handed to the result without a copy
+    histories = {name: np.empty((n_runs, job.n_instants)) for name in OUTPUT_NAMES}
     done = 0
 
     def collect(chunk: MonteCarloChunk) -> None:
         nonlocal done
         assert chunk.runs is not None
-        data[chunk.i0 : chunk.i1] = chunk.runs
+        for k, name in enumerate(OUTPUT_NAMES):
+            histories[name][chunk.i0 : chunk.i1] = chunk.runs[:, k, :]
         done += chunk.count
         if progress is not None:
             progress(done, n_runs)
 
     _run_local(job, _chunks(n_runs, chunk_size), w, collect)
-    time_s = np.arange(data.shape[2]) / float(output_rate)
-    histories = {name: data[:, k, :] for k, name in enumerate(OUTPUT_NAMES)}
+    for h in histories.values():
+        h.flags.writeable = False
+    time_s = np.arange(job.n_instants) / float(output_rate)
     mean = {k: v.mean(axis=0) for k, v in histories.items()}
     if n_runs > 1:
         std = {k: v.std(axis=0, ddof=1) for k, v in histories.items()}
     else:
         std = {k: np.zeros_like(v[0]) for k, v in histories.items()}
-    idx = np.arange(data.shape[2]) * job.output_step
+    idx = np.arange(job.n_instants) * job.output_step
     return MonteCarloResult(
         time_s=time_s,
         histories=histories,

@@ -39,6 +39,16 @@ def _json_list(a: Any) -> Any:
 
 
 def _readonly(a: Any) -> FloatArray:
+    """A read-only float64 array of ``a``: a copy, unless ``a`` already is a read-only float64
+    array that owns its memory (no other array can write into it; the Monte Carlo hands over
+    its histories, 190 MB for 1,000 thesis runs, this way)."""
+    if (
+        isinstance(a, np.ndarray)
+        and a.dtype == np.float64
+        and a.base is None
+        and not a.flags.writeable
+    ):
+        return a
     arr = np.array(a, dtype=float)
     arr.flags.writeable = False
     return arr

@@ -68,3 +68,16 @@ def test_bad_jobs_and_ranges(trajectory: Any) -> None:
         run_chunk(job, 3, 3)
     with pytest.raises(LinerrError, match="workers = 0"):
         monte_carlo(trajectory, None, 2, seed=1, workers=0)
+
+
+def test_histories_are_handed_over_read_only_and_unshared(trajectory: Any) -> None:
+    mc = monte_carlo(trajectory, "thesis-laser", 5, seed=3, workers=1)
+    first = mc.histories["v_north"]
+    assert first.flags.c_contiguous
+    assert not first.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        first[0, 0] = 0.0
+    # every output its own memory
+    for a in mc.histories.values():
+        for b in mc.histories.values():
+            assert a is b or not np.shares_memory(a, b)

@@ -84,6 +84,8 @@ def test_samples_are_read_only_and_cached_for_an_immutable_trajectory(
     # a plain-array trajectory can change under a cache: sampled afresh every time
     light = LightTrajectory.of(thesis_trajectory)
     assert cached_truth_samples(light, 10, 5) is not cached_truth_samples(light, 10, 5)
-    # a result holds its own (read-only) copy
+    # a result may share the samples' memory: read-only on both sides
     res = simulate(thesis_trajectory, None)
-    assert not np.shares_memory(res.truth_lat, t.lat)
+    assert not res.truth_lat.flags.writeable
+    with pytest.raises(ValueError, match="destination is read-only"):
+        res.truth_lat[0] = 0.0
