@@ -10,7 +10,10 @@ so the numbers are the same to rounding (``tests/nav/test_compare.py``).
 The kernel covers the regular case. An epoch where those functions take a special branch (the
 navigator exactly at a pole, an attitude within ``GIMBAL_LOCK_TOL`` of gimbal lock, an error
 quaternion with a zero scalar part, a non-finite or zero quaternion) is flagged instead, and the
-caller then runs the numpy composition, which handles every case.
+caller then runs the numpy composition, which handles every case. The same flag screens the
+navigator's state for the health checks (finite velocity and altitude, ``|q| - 1`` within half
+of ``QUATERNION_NORM_TOL``): a flagged run goes through the exact checks of
+:mod:`linerr.health`, which decide and word the error.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from linerr.attitude import _SMALL_RATIO, GIMBAL_LOCK_TOL
+from linerr.health import QUATERNION_NORM_TOL
 from linerr.outputs import EULER_PITCH_LIMIT, OUTPUT_NAMES
 
 __all__ = ["NAV_FIELDS", "compare_kernel"]
@@ -82,13 +86,24 @@ def compare_kernel(
     nav : ndarray, shape (9, n)
         :data:`NAV_FIELDS` rows.
     special : bool
-        Some epoch needs a branch this kernel does not take (see the module docstring).
+        Some epoch needs a branch this kernel does not take, or the health checks (see the
+        module docstring).
     """
     n = q.shape[0]
     err = np.empty((_N_ROWS, n))
     nav = np.empty((9, n))
     special = False
     for k in range(n):
+        # ---- screen of the health checks (linerr.health): a non-finite state or a quaternion
+        # norm off by half the tolerance hands the epoch to the exact checks
+        qn = math.sqrt(q[k, 0] ** 2 + q[k, 1] ** 2 + q[k, 2] ** 2 + q[k, 3] ** 2)
+        if not (
+            abs(qn - 1.0) <= 0.5 * QUATERNION_NORM_TOL
+            and math.isfinite(v[k, 0] + v[k, 1] + v[k, 2])
+            and math.isfinite(h[k])
+        ):
+            special = True
+            break
         # ---- position and wander angle from C_e_c (frames.lat_lon_wander_from_C_e_c)
         c02 = C[k, 0, 2]
         c12 = C[k, 1, 2]

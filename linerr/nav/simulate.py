@@ -631,10 +631,6 @@ def navigation_errors(
         orthonormal (:mod:`linerr.health`).
     """
     q_out, v_out, C_out, h_out = states.q_cb, states.v_c, states.C_e_c, states.alt
-    check_unit_quaternion(q_out, "navigator quaternion q_cb", time_s)
-    check_dcm(C_out, "navigator position DCM C_e_c", time_s)
-    check_finite(v_out, "navigator velocity v_c", time_s)
-    check_finite(h_out, "navigator altitude", time_s)
     from linerr.nav._compare import compare_kernel  # numba: only where a run is compared
 
     err, nav_rows, special = compare_kernel(
@@ -653,8 +649,13 @@ def navigation_errors(
         float(earth.a),
         float(earth.e2),
     )
-    if special:  # a pole, gimbal lock or a 180-deg attitude error: the general composition
+    if special:
+        # a state the health checks must look at (they raise), or a pole, gimbal lock or a
+        # 180-deg attitude error: the general composition
+        _check_states(states, time_s)
         return _navigation_errors_numpy(truth, earth, states)
+    # the kernel screened q, v and h; the position DCM's check is a compiled pass of its own
+    check_dcm(C_out, "navigator position DCM C_e_c", time_s)
     errors = {name: err[i] for i, name in enumerate(OUTPUT_NAMES)}
     nav = {
         "lat": nav_rows[0],
@@ -665,6 +666,14 @@ def navigation_errors(
         "euler": nav_rows[6:9].T,
     }
     return errors, nav
+
+
+def _check_states(states: NavigatorStates, time_s: FloatArray) -> None:
+    """The health checks of the navigator's state (:mod:`linerr.health`), in order."""
+    check_unit_quaternion(states.q_cb, "navigator quaternion q_cb", time_s)
+    check_dcm(states.C_e_c, "navigator position DCM C_e_c", time_s)
+    check_finite(states.v_c, "navigator velocity v_c", time_s)
+    check_finite(states.alt, "navigator altitude", time_s)
 
 
 def _navigation_errors_numpy(

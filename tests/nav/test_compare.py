@@ -109,3 +109,34 @@ def test_a_pole_falls_back_to_the_numpy_composition() -> None:
     ref, _ = _navigation_errors_numpy(truth, THESIS_EARTH, at_pole)
     for name in OUTPUT_NAMES:
         assert np.array_equal(fast[name], ref[name], equal_nan=True), name
+
+
+def test_the_health_checks_still_decide_and_word_the_errors() -> None:
+    from linerr.health import QUATERNION_NORM_TOL, NumericalHealthError
+
+    truth, states = _case(np.random.default_rng(7), 20, THESIS_EARTH, big_errors=False)
+    t = np.arange(20.0)
+    v = states.v_c.copy()
+    v[5, 1] = np.nan
+    with pytest.raises(NumericalHealthError, match=r"velocity v_c at t = 5 s"):
+        navigation_errors(truth, THESIS_EARTH, dataclasses.replace(states, v_c=v), t)
+    h = states.alt.copy()
+    h[9] = np.inf
+    with pytest.raises(NumericalHealthError, match=r"altitude at t = 9 s"):
+        navigation_errors(truth, THESIS_EARTH, dataclasses.replace(states, alt=h), t)
+    C = states.C_e_c.copy()
+    C[3] *= 1.0 + 1e-6
+    with pytest.raises(NumericalHealthError, match=r"DCM C_e_c at t = 3 s: not orthonormal"):
+        navigation_errors(truth, THESIS_EARTH, dataclasses.replace(states, C_e_c=C), t)
+    # a norm between half the tolerance and the tolerance: screened, passed by the exact check,
+    # compared by the numpy composition
+    q = states.q_cb.copy()
+    q[11] *= 1.0 + 0.7 * QUATERNION_NORM_TOL
+    near = dataclasses.replace(states, q_cb=q)
+    fast, _ = navigation_errors(truth, THESIS_EARTH, near, t)
+    ref, _ = _navigation_errors_numpy(truth, THESIS_EARTH, near)
+    for name in OUTPUT_NAMES:
+        assert np.array_equal(fast[name], ref[name], equal_nan=True), name
+    q[11] *= 1.0 + 0.6 * QUATERNION_NORM_TOL  # now 1.3 tol off
+    with pytest.raises(NumericalHealthError, match=r"quaternion q_cb at t = 11 s: norm"):
+        navigation_errors(truth, THESIS_EARTH, dataclasses.replace(states, q_cb=q), t)
