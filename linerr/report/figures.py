@@ -206,7 +206,7 @@ def _band_handles(bands: Sequence[tuple[float, float, str, str]], t_end_s: float
     return [Patch(color=c, alpha=0.3, label=lab) for lab, c in seen.items()]
 
 
-PNG_COLORS = 24
+PNG_COLORS = 28
 """Palette size of the report's PNGs: line figures use a dozen colours and their antialiased
 edges, so an adaptive 24-colour palette keeps them (grid lines included) visually unchanged at
 a third of the size
@@ -422,6 +422,11 @@ def _draw_panel(ax: Any, series: Sequence[Series], out: str) -> None:
             style["lw"] = min(float(style.get("lw", 1.0)), 1.0)
         if s.band:
             ax.fill_between(t_min, -v, v, label=s.label, lw=0, **style)
+            # the band's edges as thin lines of its own colour: under a maneuver's shading the
+            # translucent fill alone blends into it (and the PNG palette merges the two)
+            edge = {"color": style.get("color", "C0"), "lw": 0.6, "alpha": 0.9}
+            ax.plot(t_min, v, **edge)
+            ax.plot(t_min, -v, **edge)
             spans += [v, -v]
         else:
             ax.plot(t_min, v, label=s.label, **style)
