@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from linerr.earth import EarthModel
 from linerr.errors import LinerrError
 from linerr.frames import C_e_n
-from linerr.profile.trajectory import TrajectoryLike
+from linerr.profile.trajectory import Trajectory, TrajectoryLike
 
 __all__ = ["TruthSamples", "cached_truth_samples", "truth_samples"]
 
@@ -179,8 +179,6 @@ def cached_truth_samples(
     -------
     TruthSamples
     """
-    from linerr.profile.trajectory import Trajectory
-
     if type(trajectory) is not Trajectory:
         return truth_samples(trajectory, steps_per_nav, navs_per_output)
     per_rates = _CACHE.setdefault(trajectory, {})
