@@ -16,9 +16,12 @@ __all__ = [
     "covariance_moments",
     "first_order_hold_lag",
     "input_moments",
+    "output_step",
     "propagate_covariance",
     "propagate_responses",
     "readonly_contiguous",
+    "state_step",
+    "step_vectors",
 ]
 
 Array = NDArray[np.float64]
@@ -90,6 +93,81 @@ def _dot6(per_unit: Array, r: int, j0: int, V: Array, m: int, acc: Array) -> Non
     acc[5] = a5
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def step_vectors(
+    Mg: Array,
+    Ma: Array,
+    dvc: Array,
+    fbar: Array,
+    k: int,
+    m: int,
+    dt: float,
+    tau: Array,
+    D: Array,
+    Dp: Array,
+    Vg: Array,
+    Va: Array,
+) -> None:
+    """The per-sample vectors of step ``k`` that every source's input moments are dot products
+    with (:func:`input_moments`): ``Vg`` (3, m, 12) per gyro axis, ``Va`` (3, m, 6) per
+    accelerometer axis, from the scratch sums ``D``, ``Dp`` (m, 3) and the times ``tau`` (m,)
+    from mid-sample to the step end, s."""
+    f0 = fbar[k, 0] * dt
+    f1 = fbar[k, 1] * dt
+    f2 = fbar[k, 2] * dt
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    for i in range(m - 1, -1, -1):
+        j = k * m + i
+        d0 = dvc[j, 0] - f0
+        d1 = dvc[j, 1] - f1
+        d2 = dvc[j, 2] - f2
+        D[i, 0] = s0 + 0.5 * d0
+        D[i, 1] = s1 + 0.5 * d1
+        D[i, 2] = s2 + 0.5 * d2
+        Dp[i, 0] = t0 + 0.5 * tau[i] * d0
+        Dp[i, 1] = t1 + 0.5 * tau[i] * d1
+        Dp[i, 2] = t2 + 0.5 * tau[i] * d2
+        s0 += d0
+        s1 += d1
+        s2 += d2
+        t0 += tau[i] * d0
+        t1 += tau[i] * d1
+        t2 += tau[i] * d2
+    for ax in range(3):
+        for i in range(m):
+            j = k * m + i
+            g0 = Mg[j, 0, ax]
+            g1 = Mg[j, 1, ax]
+            g2 = Mg[j, 2, ax]
+            ti = tau[i]
+            Vg[ax, i, 0] = -g0
+            Vg[ax, i, 1] = -g1
+            Vg[ax, i, 2] = -g2
+            Vg[ax, i, 3] = g1 * D[i, 2] - g2 * D[i, 1]
+            Vg[ax, i, 4] = g2 * D[i, 0] - g0 * D[i, 2]
+            Vg[ax, i, 5] = g0 * D[i, 1] - g1 * D[i, 0]
+            Vg[ax, i, 6] = -ti * g0
+            Vg[ax, i, 7] = -ti * g1
+            Vg[ax, i, 8] = -ti * g2
+            Vg[ax, i, 9] = g1 * Dp[i, 2] - g2 * Dp[i, 1]
+            Vg[ax, i, 10] = g2 * Dp[i, 0] - g0 * Dp[i, 2]
+            Vg[ax, i, 11] = g0 * Dp[i, 1] - g1 * Dp[i, 0]
+            a0 = Ma[j, 0, ax]
+            a1 = Ma[j, 1, ax]
+            a2 = Ma[j, 2, ax]
+            Va[ax, i, 0] = a0
+            Va[ax, i, 1] = a1
+            Va[ax, i, 2] = a2
+            Va[ax, i, 3] = ti * a0
+            Va[ax, i, 4] = ti * a1
+            Va[ax, i, 5] = ti * a2
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def input_moments(
     Mg: Array,
@@ -133,60 +211,7 @@ def input_moments(
         tau[i] = (m - i - 0.5) * dt
     acc = np.empty(12)
     for k in range(K):
-        f0 = fbar[k, 0] * dt
-        f1 = fbar[k, 1] * dt
-        f2 = fbar[k, 2] * dt
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        t0 = 0.0
-        t1 = 0.0
-        t2 = 0.0
-        for i in range(m - 1, -1, -1):
-            j = k * m + i
-            d0 = dvc[j, 0] - f0
-            d1 = dvc[j, 1] - f1
-            d2 = dvc[j, 2] - f2
-            D[i, 0] = s0 + 0.5 * d0
-            D[i, 1] = s1 + 0.5 * d1
-            D[i, 2] = s2 + 0.5 * d2
-            Dp[i, 0] = t0 + 0.5 * tau[i] * d0
-            Dp[i, 1] = t1 + 0.5 * tau[i] * d1
-            Dp[i, 2] = t2 + 0.5 * tau[i] * d2
-            s0 += d0
-            s1 += d1
-            s2 += d2
-            t0 += tau[i] * d0
-            t1 += tau[i] * d1
-            t2 += tau[i] * d2
-        for ax in range(3):
-            for i in range(m):
-                j = k * m + i
-                g0 = Mg[j, 0, ax]
-                g1 = Mg[j, 1, ax]
-                g2 = Mg[j, 2, ax]
-                ti = tau[i]
-                Vg[ax, i, 0] = -g0
-                Vg[ax, i, 1] = -g1
-                Vg[ax, i, 2] = -g2
-                Vg[ax, i, 3] = g1 * D[i, 2] - g2 * D[i, 1]
-                Vg[ax, i, 4] = g2 * D[i, 0] - g0 * D[i, 2]
-                Vg[ax, i, 5] = g0 * D[i, 1] - g1 * D[i, 0]
-                Vg[ax, i, 6] = -ti * g0
-                Vg[ax, i, 7] = -ti * g1
-                Vg[ax, i, 8] = -ti * g2
-                Vg[ax, i, 9] = g1 * Dp[i, 2] - g2 * Dp[i, 1]
-                Vg[ax, i, 10] = g2 * Dp[i, 0] - g0 * Dp[i, 2]
-                Vg[ax, i, 11] = g0 * Dp[i, 1] - g1 * Dp[i, 0]
-                a0 = Ma[j, 0, ax]
-                a1 = Ma[j, 1, ax]
-                a2 = Ma[j, 2, ax]
-                Va[ax, i, 0] = a0
-                Va[ax, i, 1] = a1
-                Va[ax, i, 2] = a2
-                Va[ax, i, 3] = ti * a0
-                Va[ax, i, 4] = ti * a1
-                Va[ax, i, 5] = ti * a2
+        step_vectors(Mg, Ma, dvc, fbar, k, m, dt, tau, D, Dp, Vg, Va)
         for r in range(n_src):
             ax = axis[r]
             s = col[r]
@@ -202,6 +227,41 @@ def input_moments(
                     m1[k, 3 + q, s] += acc[3 + q]
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def output_step(Hk: Array, Xk: Array, Yk: Array) -> None:
+    """``Yk += Hk Xk`` for every column (``Yk`` zero on entry: the outputs of one step)."""
+    n_out, n = Hk.shape
+    S = Xk.shape[1]
+    for i in range(n_out):
+        for j in range(n):
+            h = Hk[i, j]
+            if h != 0.0:
+                for s in range(S):
+                    Yk[i, s] += h * Xk[j, s]
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def state_step(
+    Phik: Array, G0k: Array, G1k: Array, Xk: Array, m0k: Array, m1k: Array, Xn: Array
+) -> None:
+    """``Xn += Phik Xk + G0k m0k + G1k m1k`` for every column (``Xn`` zero on entry)."""
+    n = Phik.shape[0]
+    n_in = G0k.shape[1]
+    S = Xk.shape[1]
+    for i in range(n):
+        for j in range(n):
+            p = Phik[i, j]
+            if p != 0.0:
+                for s in range(S):
+                    Xn[i, s] += p * Xk[j, s]
+        for j in range(n_in):
+            g0 = G0k[i, j]
+            g1 = G1k[i, j]
+            if g0 != 0.0 or g1 != 0.0:
+                for s in range(S):
+                    Xn[i, s] += g0 * m0k[j, s] + g1 * m1k[j, s]
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def propagate_responses(
     Phi: Array, G0: Array, G1: Array, H: Array, m0: Array, m1: Array, X0: Array
@@ -215,7 +275,6 @@ def propagate_responses(
     """
     K = Phi.shape[0]
     n = Phi.shape[1]
-    n_in = G0.shape[2]
     n_out = H.shape[1]
     S = X0.shape[1]
     X = np.zeros((K + 1, n, S))
@@ -224,26 +283,10 @@ def propagate_responses(
         for s in range(S):  # broadcast-error messages (string formatting, ~4 s on a fresh cache)
             X[0, i, s] = X0[i, s]
     for k in range(K + 1):
-        for i in range(n_out):
-            for j in range(n):
-                h = H[k, i, j]
-                if h != 0.0:
-                    for s in range(S):
-                        Y[k, i, s] += h * X[k, j, s]
+        output_step(H[k], X[k], Y[k])
         if k == K:
             break
-        for i in range(n):
-            for j in range(n):
-                p = Phi[k, i, j]
-                if p != 0.0:
-                    for s in range(S):
-                        X[k + 1, i, s] += p * X[k, j, s]
-            for j in range(n_in):
-                g0 = G0[k, i, j]
-                g1 = G1[k, i, j]
-                if g0 != 0.0 or g1 != 0.0:
-                    for s in range(S):
-                        X[k + 1, i, s] += g0 * m0[k, j, s] + g1 * m1[k, j, s]
+        state_step(Phi[k], G0[k], G1[k], X[k], m0[k], m1[k], X[k + 1])
     return X, Y
 
 

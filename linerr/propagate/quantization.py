@@ -65,6 +65,7 @@ from linerr.propagate._kernels import (
     propagate_responses,
     readonly_contiguous,
 )
+from linerr.propagate._quantization_kernel import mode_covariances
 
 __all__ = [
     "OFFSET_VARIANCE",
@@ -223,30 +224,6 @@ def quantization_response(
     return X[:, :, 0], Y[:, :, 0]
 
 
-def _mode_rows(pulses: Sequence[FloatArray], N: int, n_modes: int) -> FloatArray:
-    """Per-sample increments (2 n_modes per source, N) of ``cos(2 pi n s_k)`` then
-    ``sin(2 pi n s_k)`` (``s_{-1} = 0``) for every source's accumulated pulses, one block of rows
-    per source, written in place."""
-    nm = int(n_modes)
-    rows = np.empty((2 * nm * len(pulses), N))
-    for i, p in enumerate(pulses):
-        s = np.asarray(p, dtype=float)[:N]
-        # harmonics by the angle-addition recurrence on the reduced phase: no trigonometry of
-        # the large accumulated phases (a loiter turns the z axis through 2e6 pulses)
-        theta = 2.0 * np.pi * (s - np.floor(s))
-        c1, s1 = np.cos(theta), np.sin(theta)
-        c, sn = c1.copy(), s1.copy()
-        block = rows[2 * nm * i : 2 * nm * (i + 1)]
-        for k in range(nm):
-            if k:
-                c, sn = c * c1 - sn * s1, sn * c1 + c * s1
-            np.subtract(c[1:], c[:-1], out=block[k, 1:])
-            block[k, 0] = c[0] - 1.0
-            np.subtract(sn[1:], sn[:-1], out=block[nm + k, 1:])
-            block[nm + k, 0] = sn[0]
-    return rows
-
-
 def quantization_covariances(
     model: ErrorModel,
     sensors: Sequence[str],
@@ -303,7 +280,6 @@ def quantization_covariances(
         return []
     N = model.n_samples
     nm = int(n_modes)
-    rows = _mode_rows(pulses, N, nm)
     per = 2 * nm
     X0 = np.zeros((N_STATES, n_src * per))
     for i, x0 in enumerate(initial or ()):
@@ -315,27 +291,31 @@ def quantization_covariances(
                     f"({N_STATES}, {per})"
                 )
             X0[:, i * per : (i + 1) * per] = x0
-    X, Y = _responses(
-        model,
-        [x for x in sensors for _ in range(per)],
-        np.repeat(np.asarray(axes), per),
-        rows,
-        X0,
-    )
     n = np.arange(1, nm + 1, dtype=float)
     # the modes above n_modes: the spectrum continued (each mode's share is its 1/n^2 weight in
     # both limits, an axis that moves many pulses and one that is turned while it stands still)
     q = np.tile(1.0 / (2.0 * np.pi**2 * n**2), 2) / (1.0 - tail_fraction(nm))
-    out = []
-    for i in range(n_src):
-        cols = slice(i * per, (i + 1) * per)
-        w2q = float(weights[i]) ** 2 * q
-        Xi, Yi = X[:, :, cols], Y[:, :, cols]
-        P = np.matmul(Xi * w2q, np.swapaxes(Xi, 1, 2))
-        var = (Yi**2) @ w2q
-        cross = (Yi[:, i_n, :] * Yi[:, i_e, :]) @ w2q
-        out.append((P, var, cross))
-    return out
+    weight = np.array([float(w) ** 2 * q for w in weights])
+    P, var, cross = mode_covariances(
+        model.Mg,
+        model.Ma,
+        model.dv_c,
+        model.f_mean_c,
+        model.Phi,
+        model.G0,
+        model.G1,
+        model.H,
+        readonly_contiguous(np.stack([np.asarray(p, dtype=float)[:N] for p in pulses])),
+        readonly_contiguous(np.asarray(axes), np.intp),
+        np.array([x == "gyro" for x in sensors], dtype=np.bool_),
+        readonly_contiguous(weight),
+        readonly_contiguous(X0),
+        model.samples_per_step,
+        1.0 / model.sensor_rate,
+        int(i_n),
+        int(i_e),
+    )
+    return [(P[i], var[i], cross[i]) for i in range(n_src)]
 
 
 def quantization_covariance(
