@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,8 +22,17 @@ from linerr.errormodel.model import (
     build_error_model,
 )
 from linerr.errors import LinerrError
-from linerr.propagate.covariance import Covariance, propagate_covariance_budget
-from linerr.propagate.responses import Responses, named_combination, propagate
+from linerr.propagate.covariance import (
+    Covariance,
+    propagate_covariance_budget,
+    quantization_contributions,
+)
+from linerr.propagate.responses import (
+    Responses,
+    build_source_table,
+    named_combination,
+    propagate,
+)
 from linerr.propagate.sensitivity import SensitivityTable, sensitivity_table
 from linerr.propagate.validity import LinearityWarning, Validity, assess_validity
 from linerr.vertical import VerticalChannel
@@ -378,22 +389,34 @@ def error_budget(
         grav = gravity_inputs(trajectory, gravity)
     from linerr.propagate.baro import baro_inputs
 
-    responses = propagate(
-        model,
-        inputs,
-        init_tolerances=init_tolerances,
-        initial_state=initial_states(model, amap) or None,
-        gravity=grav,
-        baro=baro_inputs(trajectory, model, baro),
-    )
-    covariance = propagate_covariance_budget(
-        model,
-        inputs,
-        responses,
-        grav,
-        markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
-        quantization_initial=quantization_initial_states(model, amap) or None,
-    )
+    baro_in = baro_inputs(trajectory, model, baro)
+    table = build_source_table(inputs, init_tolerances, grav, baro_in)
+    quant_initial = quantization_initial_states(model, amap) or None
+    with ExitStack() as stack:
+        quantization = None
+        if "quantization" in table.kinds:
+            # the quantizers' modes (a third of the work) on the other core, while this thread
+            # does the responses and the other noise sources: the kernel releases the GIL
+            pool = stack.enter_context(ThreadPoolExecutor(1, "linerr-quantization"))
+            quantization = pool.submit(
+                quantization_contributions, model, inputs, table, quant_initial
+            ).result
+        responses = propagate(
+            model,
+            inputs,
+            sources=table,
+            initial_state=initial_states(model, amap) or None,
+            baro=baro_in,
+        )
+        covariance = propagate_covariance_budget(
+            model,
+            inputs,
+            responses,
+            grav,
+            markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
+            quantization_initial=quant_initial,
+            quantization=quantization,
+        )
     if amap is not None:
         covariance = add_alignment_residuals(model, covariance, amap)
     result = ErrorBudget(model, responses, covariance, alignment, amap)

@@ -19,7 +19,7 @@ sources are independent, so the variances add.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,10 +33,10 @@ from linerr.health import check_covariance
 from linerr.propagate._kernels import covariance_moments, propagate_covariance
 from linerr.propagate.cep import cep_circular_approx, cep_from_covariance
 from linerr.propagate.markov import markov_contributions
-from linerr.propagate.quantization import quantization_covariances
-from linerr.propagate.responses import Responses
+from linerr.propagate.quantization import quantization_covariance_arrays
+from linerr.propagate.responses import Responses, SourceTable
 
-__all__ = ["Covariance", "propagate_covariance_budget"]
+__all__ = ["Covariance", "propagate_covariance_budget", "quantization_contributions"]
 
 FloatArray = NDArray[np.float64]
 
@@ -234,6 +234,56 @@ class Covariance:
         return np.asarray(0.5 * (P + P.T))
 
 
+QuantizationArrays = tuple[FloatArray, FloatArray, FloatArray]
+"""State covariances (n_q, K+1, 11, 11), output variances (n_q, K+1, 14) and north-east
+covariances (n_q, K+1) of the quantization sources."""
+
+
+def quantization_contributions(
+    model: ErrorModel,
+    inputs: Any | None,
+    table: SourceTable,
+    initial: Mapping[str, FloatArray] | None = None,
+) -> QuantizationArrays:
+    """Covariance of every quantization source of a source table, in the table's order.
+
+    Parameters
+    ----------
+    model : ErrorModel
+    inputs : ErrorInputs or None
+        The sensors' error inputs: their accumulated pulses give the exact modes
+        (:func:`linerr.propagate.quantization.quantization_covariance_arrays`); without them
+        the approximate split is used.
+    table : SourceTable
+        The sources (:func:`linerr.propagate.build_source_table`); their pulse weights are the
+        tolerances.
+    initial : mapping, optional
+        Quantization source -> initial state per unit mode coefficient, (11, 2 n_modes): the
+        alignment's share (:func:`linerr.propagate.alignment.quantization_initial_states`).
+
+    Returns
+    -------
+    P, var, cross : ndarray
+        See :data:`QuantizationArrays`; SI^2 and m^2.
+    """
+    quant_names = [n for n, k in zip(table.names, table.kinds, strict=True) if k == "quantization"]
+    qidx = [table.index(n) for n in quant_names]
+    pulses = getattr(inputs, "quantization_pulses", None)
+    rows = None
+    if inputs is not None and pulses is not None and len(pulses):
+        rows = [pulses[inputs.quantization_names.index(n)] for n in quant_names]
+    return quantization_covariance_arrays(
+        model,
+        [table.sensors[s] for s in qidx],
+        [table.axes[s] for s in qidx],
+        [float(table.tolerance[s]) for s in qidx],
+        _N,
+        _E,
+        rows,
+        initial=None if not initial else [initial.get(n) for n in quant_names],
+    )
+
+
 def propagate_covariance_budget(
     model: ErrorModel,
     inputs: Any | None,
@@ -242,6 +292,7 @@ def propagate_covariance_budget(
     *,
     markov_initial: Mapping[str, Any] | None = None,
     quantization_initial: Mapping[str, FloatArray] | None = None,
+    quantization: Callable[[], QuantizationArrays] | None = None,
 ) -> Covariance:
     """Covariance of every output, split by source.
 
@@ -264,6 +315,11 @@ def propagate_covariance_budget(
         Quantization source -> initial state per unit mode coefficient, (11, 2 n_modes): the
         alignment's share of the quantizer
         (:func:`linerr.propagate.alignment.quantization_initial_states`). Default: none.
+    quantization : callable, optional
+        Returns :func:`quantization_contributions` of this model, inputs, source table and
+        ``quantization_initial``: for a caller that computes them concurrently (the
+        ``result`` method of a future); called once, after the other sources. Default:
+        computed here.
 
     Returns
     -------
@@ -321,29 +377,16 @@ def propagate_covariance_budget(
         noise_var[nw + i] = contribution.variance
         noise_cross[nw + i] = contribution.cross
     nw += len(markov)
-    propagated = np.zeros((len(quant_names), K1, N_STATES, N_STATES))
-    qidx = [table.index(n) for n in quant_names]
-    pulses = getattr(inputs, "quantization_pulses", None)
-    rows = None
-    if inputs is not None and pulses is not None and len(pulses):
-        rows = [pulses[inputs.quantization_names.index(n)] for n in quant_names]
-    results = quantization_covariances(
-        model,
-        [table.sensors[s] for s in qidx],
-        [table.axes[s] for s in qidx],
-        [float(table.tolerance[s]) for s in qidx],
-        _N,
-        _E,
-        rows,
-        initial=None
-        if not quantization_initial
-        else [quantization_initial.get(n) for n in quant_names],
-    )
-    for i, (P, var_out, cross_out) in enumerate(results):
-        check_covariance(P, f"covariance of quantization source {quant_names[i]!r}", model.time)
-        propagated[i] = P
-        noise_var[nw + i] = var_out
-        noise_cross[nw + i] = cross_out
+    if quantization is None:
+        propagated, q_var, q_cross = quantization_contributions(
+            model, inputs, table, quantization_initial
+        )
+    else:
+        propagated, q_var, q_cross = quantization()
+    for i, name in enumerate(quant_names):
+        check_covariance(propagated[i], f"covariance of quantization source {name!r}", model.time)
+    noise_var[nw:] = q_var
+    noise_cross[nw:] = q_cross
     return Covariance(
         time=model.time,
         names=table.names,

@@ -71,6 +71,7 @@ __all__ = [
     "OFFSET_VARIANCE",
     "QUANTIZATION_MODES",
     "quantization_covariance",
+    "quantization_covariance_arrays",
     "quantization_covariances",
     "quantization_offset",
     "quantization_response",
@@ -235,7 +236,33 @@ def quantization_covariances(
     n_modes: int = QUANTIZATION_MODES,
     initial: Sequence[FloatArray | None] | None = None,
 ) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
-    """Covariance of each quantization source with a random start (module docstring).
+    """Covariance of each quantization source with a random start (module docstring): the
+    sources of :func:`quantization_covariance_arrays` one by one.
+
+    Returns
+    -------
+    list of (P, var, cross)
+        Per source: state covariance (K+1, 11, 11), SI^2; output variances (K+1, 14); north-east
+        position covariance (K+1,), m^2.
+    """
+    P, var, cross = quantization_covariance_arrays(
+        model, sensors, axes, weights, i_n, i_e, pulses, n_modes, initial
+    )
+    return [(P[i], var[i], cross[i]) for i in range(len(sensors))]
+
+
+def quantization_covariance_arrays(
+    model: ErrorModel,
+    sensors: Sequence[str],
+    axes: Sequence[int],
+    weights: Sequence[float],
+    i_n: int,
+    i_e: int,
+    pulses: Sequence[FloatArray] | None = None,
+    n_modes: int = QUANTIZATION_MODES,
+    initial: Sequence[FloatArray | None] | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Covariance of every quantization source with a random start (module docstring), stacked.
 
     Parameters
     ----------
@@ -261,9 +288,12 @@ def quantization_covariances(
 
     Returns
     -------
-    list of (P, var, cross)
-        Per source: state covariance (K+1, 11, 11), SI^2; output variances (K+1, 14); north-east
-        position covariance (K+1,), m^2.
+    P : ndarray, shape (n_src, K+1, 11, 11)
+        State covariance of each source, SI^2.
+    var : ndarray, shape (n_src, K+1, 14)
+        Output variances.
+    cross : ndarray, shape (n_src, K+1)
+        North-east position covariance, m^2.
     """
     n_src = len(sensors)
     if initial is not None and any(x is not None for x in initial) and pulses is None:
@@ -271,13 +301,17 @@ def quantization_covariances(
             "quantization_covariances: initial= (an alignment's share of the quantizer) needs "
             "pulses= (the flight's modes)"
         )
+    if n_src == 0:
+        K1 = model.n_steps + 1
+        n_out = model.H.shape[1]
+        return np.zeros((0, K1, N_STATES, N_STATES)), np.zeros((0, K1, n_out)), np.zeros((0, K1))
     if pulses is None or n_modes < 1:
-        return [
+        parts = [
             _approximate(model, sensors[i], axes[i], weights[i] ** 2 * OFFSET_VARIANCE, i_n, i_e)
             for i in range(n_src)
         ]
-    if n_src == 0:
-        return []
+        P, var, cross = (np.stack(a) for a in zip(*parts, strict=True))
+        return P, var, cross
     N = model.n_samples
     nm = int(n_modes)
     per = 2 * nm
@@ -315,7 +349,7 @@ def quantization_covariances(
         int(i_n),
         int(i_e),
     )
-    return [(P[i], var[i], cross[i]) for i in range(n_src)]
+    return P, var, cross
 
 
 def quantization_covariance(
