@@ -15,7 +15,11 @@ Tolerances (dimensionless):
   Positive semidefiniteness is decided by a Cholesky factorization of ``sym(R) + tol I``
   (compiled, one pass over the history), which succeeds exactly when the smallest eigenvalue of
   ``sym(R)`` is above ``-tol``; only a failing matrix is handed to ``eigvalsh`` for the message.
-  This costs about a tenth of an ``eigvalsh`` on every matrix.
+  This costs about a tenth of an ``eigvalsh`` on every matrix. The propagation's covariance
+  histories take the Cholesky test on every :data:`HISTORY_PSD_STRIDE`-th output step and the
+  last (finiteness, variances and symmetry on every step): a recursion
+  ``P_{k+1} = Phi P_k Phi^T + Q_k`` that loses positive semidefiniteness by more than rounding
+  keeps the negative direction for many steps, and the test is most of the checks' cost.
 - unit quaternion: ``| |q| - 1 | <=`` :data:`QUATERNION_NORM_TOL`.
 - direction cosine matrix: ``max |C^T C - I| <=`` :data:`DCM_ORTHONORMALITY_TOL` and
   ``det C > 0``.
@@ -36,6 +40,7 @@ __all__ = [
     "COVARIANCE_PSD_TOL",
     "COVARIANCE_SYMMETRY_TOL",
     "DCM_ORTHONORMALITY_TOL",
+    "HISTORY_PSD_STRIDE",
     "QUATERNION_NORM_TOL",
     "check_covariance",
     "check_dcm",
@@ -50,6 +55,11 @@ COVARIANCE_SYMMETRY_TOL = 1e-9
 
 COVARIANCE_PSD_TOL = 1e-6
 """Most negative allowed eigenvalue of the correlation matrix ``D^-1 P D^-1`` (1)."""
+
+HISTORY_PSD_STRIDE = 10
+"""Output steps between the positive-semidefiniteness tests of a propagated covariance history
+(``psd_stride`` of :func:`check_covariance` in :mod:`linerr.propagate`): 10 s at the default
+1 Hz output; the other checks run on every step."""
 
 QUATERNION_NORM_TOL = 1e-9
 """Largest allowed ``| |q| - 1 |`` (1)."""

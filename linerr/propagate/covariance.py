@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES, OUTPUT_NAMES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
-from linerr.health import check_covariance
+from linerr.health import HISTORY_PSD_STRIDE, check_covariance
 from linerr.propagate._kernels import covariance_moments, propagate_covariance
 from linerr.propagate.cep import cep_circular_approx, cep_from_covariance
 from linerr.propagate.markov import markov_contributions
@@ -367,7 +367,12 @@ def propagate_covariance_budget(
         P, var_out, cross_out = propagate_covariance(
             model.Phi, model.F, model.H, Q0, Q1, Q2, 0 if gyro else 3, _N, _E
         )
-        check_covariance(P, f"covariance of white-noise source {name!r}", model.time)
+        check_covariance(
+            P,
+            f"covariance of white-noise source {name!r}",
+            model.time,
+            psd_stride=HISTORY_PSD_STRIDE,
+        )
         white[i] = P
         noise_var[i] = var_out
         noise_cross[i] = cross_out
@@ -384,7 +389,12 @@ def propagate_covariance_budget(
     else:
         propagated, q_var, q_cross = quantization()
     for i, name in enumerate(quant_names):
-        check_covariance(propagated[i], f"covariance of quantization source {name!r}", model.time)
+        check_covariance(
+            propagated[i],
+            f"covariance of quantization source {name!r}",
+            model.time,
+            psd_stride=HISTORY_PSD_STRIDE,
+        )
     noise_var[nw:] = q_var
     noise_cross[nw:] = q_cross
     return Covariance(

@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
-from linerr.health import check_covariance
+from linerr.health import HISTORY_PSD_STRIDE, check_covariance
 from linerr.propagate._kernels import input_moments, readonly_contiguous
 
 __all__ = [
@@ -402,7 +402,12 @@ def _propagate(
         P += var_e * f[:, :, None] * f[:, None, :]
     rho = np.concatenate(([1.0], np.cumprod(beta)))
     Pb = Pb + s2 * rho**2
-    check_covariance(P, f"covariance of Gauss-Markov source {src.name!r}", model.time)
+    check_covariance(
+        P,
+        f"covariance of Gauss-Markov source {src.name!r}",
+        model.time,
+        psd_stride=HISTORY_PSD_STRIDE,
+    )
     H = model.H
     HP = np.matmul(H, P)
     var = np.sum(HP * H, axis=-1)

@@ -65,6 +65,39 @@ def test_propagation_covariance_is_psd() -> None:
         check_covariance(b.covariance.white_state[i], name, b.time)
 
 
+def test_budget_raises_on_an_indefinite_quantization_covariance(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The budget checks every noise source's history, also the quantizers' computed on the
+    second thread: an indefinite state covariance from t = 55 s on is caught within one
+    HISTORY_PSD_STRIDE, at the next tested step (the positive-semidefiniteness test runs every
+    10 s and at the end)."""
+    import importlib
+
+    from linerr.health import HISTORY_PSD_STRIDE
+    from linerr.propagate import error_budget
+
+    cov_mod = importlib.import_module("linerr.propagate.covariance")
+    real = cov_mod.quantization_contributions
+
+    def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
+        P, var, cross = real(*args, **kwargs)
+        P = P.copy()
+        P[0, 55:, 0, 1] = P[0, 55:, 1, 0] = 2.0 * np.sqrt(P[0, 55:, 0, 0] * P[0, 55:, 1, 1])
+        return P, var, cross
+
+    monkeypatch.setattr(cov_mod, "quantization_contributions", broken)
+    budget_mod = importlib.import_module("linerr.propagate.budget")
+    monkeypatch.setattr(budget_mod, "quantization_contributions", broken)
+    sc = load_scenario("thesis")
+    traj = sc.trajectory(duration=120.0)
+    assert HISTORY_PSD_STRIDE == 10
+    with pytest.raises(
+        NumericalHealthError, match=r"quantization source .* t = 60 s: not positive"
+    ):
+        error_budget(traj, sc.sensors())
+
+
 def test_simulator_raises_on_a_corrupted_run(monkeypatch: pytest.MonkeyPatch) -> None:
     """A navigator that returns a non-unit quaternion is caught, naming the quantity and time."""
     import importlib
