@@ -4,7 +4,10 @@ The chains are those documented in :mod:`linerr.sensors.corrupt`; every array is
 are samples, and a zero coefficient means the term is off. ``noise`` is ``(N, 3)`` standard
 normals or an empty ``(0, 3)`` array; ``wdot`` and ``markov`` (the Gauss-Markov bias of every
 sample, SI rate, added to the constant bias) likewise. ``rem0`` is the quantizer's initial
-remainder per axis (a fraction of a pulse in ``[0, 1)``).
+remainder per axis (a fraction of a pulse in ``[0, 1)``). Each kernel returns its output
+increments and the sum of the increments it read (``dth`` for the gyros, ``dv`` for the
+accelerometers): finite exactly when every one of them is (or when a sum of huge ones overflows),
+so it is the inputs' finiteness check without a pass of its own.
 """
 
 from __future__ import annotations
@@ -79,9 +82,11 @@ def gyro_kernel(
     has_dk = D.any() or E.any() or K.any()
     lagged = (lag_b0 != 1.0) | (lag_beta != 0.0) | (lag_b1 != 0.0)
     any_lag = lagged.any()
+    total = 0.0  # of the input increments: finite exactly when every one is (or on overflow)
     for k in range(n):
         for i in range(3):
             v = dth[k, i]
+            total += v
             if has_mis:
                 for j in range(3):
                     v += mis[i, j] * dth[k, j]
@@ -113,7 +118,7 @@ def gyro_kernel(
                 rem[i] -= pulses
                 v = pulses * weight[i]
             out[k, i] = v * (1.0 + sf[i])
-    return out
+    return out, total
 
 
 @njit(cache=True, nogil=True)
@@ -137,8 +142,10 @@ def accel_kernel(
     has_quad = nl.any() or cc.any()
     bound = limit * dt
     lagged = (lag_b0 != 1.0) | (lag_beta != 0.0) | (lag_b1 != 0.0)
+    total = 0.0  # of the input increments: finite exactly when every one is (or on overflow)
     for k in range(n):
         for i in range(3):
+            total += dv[k, i]
             u[i] = min(max(dv[k, i], -bound[i]), bound[i])
         for i in range(3):
             v = u[i]
@@ -170,4 +177,4 @@ def accel_kernel(
                 rem[i] -= pulses
                 v = pulses * weight[i]
             out[k, i] = v * (1.0 + sf[i])
-    return out
+    return out, total

@@ -164,21 +164,33 @@ def compile_draw(sensor_set: SensorSet, draw: Draw) -> _Coefficients:
     return _Coefficients(**vec, **mat)
 
 
-def _as_increments(arr: ArrayLike, label: str) -> Array:
+def _check_sum(total: float, arr: Array, label: str) -> None:
+    """Raise unless every entry of ``arr`` is finite, given the sum of its entries: a finite sum
+    has only finite terms (a NaN or inf makes it NaN or inf); only a sum that is not finite (a
+    bad value, or an overflow of huge ones) needs the element-wise look."""
+    if not math.isfinite(total) and not np.all(np.isfinite(arr)):
+        raise LinerrError(f"{label}: contains NaN or infinite values")
+
+
+def _as_increments(arr: ArrayLike, label: str, finite: bool) -> Array:
     out = np.asarray(arr, dtype=np.float64)
     if out.ndim != 2 or out.shape[1] != 3:
         raise LinerrError(f"{label}: expected an (N, 3) array, got shape {out.shape}")
-    # a finite sum has only finite terms (a NaN or inf makes it NaN or inf); only a sum that is
-    # not finite (a bad value, or an overflow of huge ones) needs the element-wise look
-    if not math.isfinite(float(out.sum())) and not np.all(np.isfinite(out)):
-        raise LinerrError(f"{label}: contains NaN or infinite values")
+    if finite:
+        _check_sum(float(out.sum()), out, label)
     return out
 
 
-def check_inputs(delta_theta: ArrayLike, delta_v: ArrayLike, dt: float) -> tuple[Array, Array]:
-    """Validate increment arrays and dt (internal, shared with :mod:`linerr.sensors.inputs`)."""
-    dth = _as_increments(delta_theta, "delta_theta")
-    dv = _as_increments(delta_v, "delta_v")
+def check_inputs(
+    delta_theta: ArrayLike, delta_v: ArrayLike, dt: float, *, finite: bool = True
+) -> tuple[Array, Array]:
+    """Validate increment arrays and dt (internal, shared with :mod:`linerr.sensors.inputs`).
+
+    ``finite=False`` leaves the finiteness of the entries to the caller (the sensor kernels sum
+    the increments they read, :func:`_check_sum`).
+    """
+    dth = _as_increments(delta_theta, "delta_theta", finite)
+    dv = _as_increments(delta_v, "delta_v", finite)
     if dth.shape != dv.shape:
         raise LinerrError(f"delta_theta {dth.shape} and delta_v {dv.shape} must have one shape")
     if not (isinstance(dt, int | float) and math.isfinite(dt) and dt > 0):
@@ -266,7 +278,7 @@ def gyro_chain(
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
     if markov is None:
         markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
-    return gyro_kernel(
+    out, total = gyro_kernel(
         dth,
         dv,
         dt,
@@ -287,6 +299,8 @@ def gyro_chain(
         c.g_sf,
         markov,
     )
+    _check_sum(total, dth, "delta_theta")
+    return out
 
 
 def accel_chain(
@@ -303,7 +317,7 @@ def accel_chain(
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
     if markov is None:
         markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
-    return accel_kernel(
+    out, total = accel_kernel(
         dv,
         dt,
         c.a_limit,
@@ -321,6 +335,8 @@ def accel_chain(
         c.a_sf,
         markov,
     )
+    _check_sum(total, dv, "delta_v")
+    return out
 
 
 def corrupt_increments(
@@ -374,7 +390,7 @@ def corrupt_increments(
     The exact chain and order are in the module docstring; each quantizer starts from the draw's
     phase (:meth:`Draw.phase`) and the lags start in steady state.
     """
-    dth, dv = check_inputs(delta_theta, delta_v, dt)
+    dth, dv = check_inputs(delta_theta, delta_v, dt, finite=False)  # the kernels check them
     coeffs = compile_draw(sensor_set, draw)
     g_seq = a_seq = None
     if markov is not None:

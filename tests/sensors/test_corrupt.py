@@ -317,6 +317,23 @@ def test_noise_needs_rng():
         corrupt_increments(z, z, 0.02, s, make_draw(s))
 
 
+@pytest.mark.parametrize("which", ["delta_theta", "delta_v"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_increments_are_refused(which: str, bad: float) -> None:
+    """The sensor kernels' sums of their inputs are the finiteness check: a single NaN or inf
+    anywhere in either stream is named; finite values whose sum overflows are not refused."""
+    s = load_sensor_set("thesis-laser")
+    rng = np.random.default_rng(0)
+    dth, dv = np.zeros((50, 3)), np.zeros((50, 3))
+    (dth if which == "delta_theta" else dv)[37, 2] = bad
+    with pytest.raises(LinerrError, match=rf"{which}: contains NaN or infinite values"):
+        corrupt_increments(dth, dv, 0.02, s, make_draw(s), rng)
+    huge = np.full((50, 3), 1e308)  # the sums overflow to inf, every entry is finite
+    ideal = load_sensor_set("ideal")
+    g, a = corrupt_increments(huge, huge, 0.02, ideal, make_draw(ideal))
+    assert g.shape == a.shape == (50, 3)
+
+
 def test_same_seed_same_output(stream_10min):
     s = load_sensor_set("thesis-laser")
     dth, dv, dt = stream_10min
