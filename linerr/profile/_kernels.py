@@ -36,9 +36,10 @@ from numba import njit
 from numpy.typing import NDArray
 
 __all__ = [
-    "quadrature_points",
+    "INCREMENTS",
+    "RATES",
+    "SAMPLES",
     "sample_fields",
-    "sum_increments",
     "truth_increments",
     "truth_points",
     "truth_rates",
@@ -136,10 +137,15 @@ def _state(
     earth: Array,
     full: bool,
     out: Array,
+    memo: Array,
 ) -> None:
     """Truth at ``t`` into ``out``: omega_ib_b (0:3), f_b (3:6); with ``full`` also vel_n
     (6:9), roll (9), pitch (10) and heading (11, flipped over a pole, not wrapped). ``idx``
-    holds the piece hints (4 channels, position)."""
+    holds the piece hints (4 channels, position); ``memo`` (6,) the last heading and roll
+    angles given to the cosine and sine, and their values (NaN angles at first): the heading
+    holds through straight flight and the roll through all but the rolls, so a repeated angle
+    reuses the values (the same float gives the same value; a zero angle, whose sign the
+    comparison cannot tell, is recomputed: cheap)."""
     for c in range(4):
         idx[c] = _find(ch[c, 0], nch[c], t, idx[c])
     i = idx[0]
@@ -186,8 +192,15 @@ def _state(
     lat, flip = _fold_latitude(lat_u)
     if flip:
         psi = psi + _PI
-    cp = math.cos(psi)
-    sp = math.sin(psi)
+    if psi == memo[0] and psi != 0.0:  # the last heading (not a zero: its sign may differ)
+        cp = memo[1]
+        sp = memo[2]
+    else:
+        cp = math.cos(psi)
+        sp = math.sin(psi)
+        memo[0] = psi
+        memo[1] = cp
+        memo[2] = sp
     # velocity and its derivative in NED
     u0 = cg * cp
     u1 = cg * sp
@@ -237,8 +250,15 @@ def _state(
     f1 = a1 + (c2 * v0 - c0 * v2) - 0.0
     f2 = a2 + (c0 * v1 - c1 * v0) - g2
     # attitude (dcm_from_euler of roll, gamma, psi) and the body-axis outputs
-    sr = math.sin(roll)
-    cr = math.cos(roll)
+    if roll == memo[3] and roll != 0.0:
+        sr = memo[4]
+        cr = memo[5]
+    else:
+        sr = math.sin(roll)
+        cr = math.cos(roll)
+        memo[3] = roll
+        memo[4] = sr
+        memo[5] = cr
     C00 = cg * cp
     C01 = sr * sg * cp - cr * sp
     C02 = cr * sg * cp + sr * sp
@@ -266,97 +286,259 @@ def _state(
         out[11] = psi
 
 
+RATES = 0  # truth_points modes: body rate and specific force at the given times,
+SAMPLES = 1  # the same with velocity, roll, pitch and heading (for sample_fields),
+INCREMENTS = 2  # their integrals over the sensor intervals
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def truth_points(
-    t: Array, full: bool, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
-) -> Array:
-    """The truth at the times ``t`` (any order): (n, 12) with :func:`_state`'s columns (the
-    first 6 without ``full``). The one kernel that evaluates the truth, so numba compiles that
-    code once (the others prepare the points and sum the results)."""
-    n = t.shape[0]
-    width = 12 if full else 6
-    res = np.empty((n, width))
+    mode: int,
+    t: Array,
+    brk: Array,
+    xs: Array,
+    ws: Array,
+    bounds: Array,
+    nodes: int,
+    adaptive: bool,
+    ch: Array,
+    nch: IntArray,
+    edges: Array,
+    pos: Array,
+    m: int,
+    earth: Array,
+    out_a: Array,
+    out_b: Array,
+) -> None:
+    """The truth at the times ``t`` (any order), or its integrals over the intervals between
+    them: the one kernel that evaluates the truth (:func:`_state`, inlined once), so numba
+    compiles that code once.
+
+    Modes:
+
+    ``RATES``
+        ``out_a`` (n, 6): omega_ib_b and f_b at ``t``.
+    ``SAMPLES``
+        ``out_a`` (n, >= 12): :func:`_state`'s 12 columns at ``t`` (``full``).
+    ``INCREMENTS``
+        ``out_a``, ``out_b`` (n - 1, 3): Gauss-Legendre integrals of omega_ib_b and f_b over
+        ``[t[k], t[k+1]]`` (``t`` increasing), split at the breakpoints ``brk`` (increasing,
+        strictly inside ``(t[0], t[-1])``, none at a sample instant), so that each
+        sub-interval lies inside one piece of every channel. ``xs[n, :n]``, ``ws[n, :n]`` are
+        the n-point nodes and weights on [-1, 1]; each sub-interval takes ``nodes`` points, or
+        with ``adaptive`` the fewest that reach rounding (:func:`_calm_nodes`). A sub-interval
+        sums its points' ``rate * half * w`` in order, an interval its sub-intervals in order.
+
+    Other modes' arguments are ignored (``brk``, ``xs``, ``ws``, ``bounds``, ``out_b`` may be
+    any arrays of their types). Nothing is stored per point but the outputs.
+    """
     idx = np.zeros(5, dtype=np.intp)
-    out = np.empty(12)
-    for k in range(n):
-        _state(t[k], ch, nch, idx, edges, pos, m, earth, full, out)
-        for j in range(width):
-            res[k, j] = out[j]
-    return res
+    state = np.empty(12)
+    memo = np.empty(6)  # _state's last heading and roll, their cosines and sines
+    for j in range(6):  # (np.full would compile one more numba implementation)
+        memo[j] = np.nan
+    full = mode == SAMPLES
+    width = 12 if full else 6
+    g_ref = earth[9]
+    n_t = t.shape[0]
+    n_int = n_t - 1
+    n_brk = brk.shape[0]
+    i = 0  # RATES / SAMPLES: the point
+    # INCREMENTS: sensor interval k, next breakpoint jb, sub-interval [lo, hi] with n_q points
+    # (q the next), whether it ends interval k, whether it is the first of interval k
+    k = 0
+    jb = 0
+    lo = t[0] if n_t > 0 else 0.0
+    hi = lo
+    mid = half = wt = 0.0
+    q = n_q = 0
+    last = False
+    head = True
+    s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+    while True:
+        if mode == INCREMENTS:
+            if q == n_q:
+                if n_q > 0:  # close the sub-interval [lo, hi] into interval k
+                    if head:
+                        out_a[k, 0] = s0
+                        out_a[k, 1] = s1
+                        out_a[k, 2] = s2
+                        out_b[k, 0] = s3
+                        out_b[k, 1] = s4
+                        out_b[k, 2] = s5
+                    else:
+                        out_a[k, 0] += s0
+                        out_a[k, 1] += s1
+                        out_a[k, 2] += s2
+                        out_b[k, 0] += s3
+                        out_b[k, 1] += s4
+                        out_b[k, 2] += s5
+                    head = False
+                    lo = hi
+                    if last:
+                        k += 1
+                        head = True
+                if k >= n_int:
+                    break
+                if jb < n_brk and brk[jb] < t[k + 1]:
+                    hi = brk[jb]
+                    jb += 1
+                    last = False
+                else:
+                    hi = t[k + 1]
+                    last = True
+                half = 0.5 * (hi - lo)
+                mid = 0.5 * (lo + hi)
+                n_q = nodes
+                if adaptive:
+                    for c in range(4):
+                        idx[c] = _find(ch[c, 0], nch[c], mid, idx[c])
+                    n_q = _calm_nodes(ch, idx, mid, hi - lo, nodes, bounds, g_ref)
+                q = 0
+            tt = mid + half * xs[n_q, q]
+            wt = half * ws[n_q, q]
+        else:
+            if i >= n_t:
+                break
+            tt = t[i]
+        _state(tt, ch, nch, idx, edges, pos, m, earth, full, state, memo)
+        if mode == INCREMENTS:
+            if q == 0:
+                s0 = state[0] * wt
+                s1 = state[1] * wt
+                s2 = state[2] * wt
+                s3 = state[3] * wt
+                s4 = state[4] * wt
+                s5 = state[5] * wt
+            else:
+                s0 += state[0] * wt
+                s1 += state[1] * wt
+                s2 += state[2] * wt
+                s3 += state[3] * wt
+                s4 += state[4] * wt
+                s5 += state[5] * wt
+            q += 1
+        else:
+            for j in range(width):
+                out_a[i, j] = state[j]
+            i += 1
+
+
+_NO_BREAKS = np.zeros(0)  # the arguments truth_points ignores outside INCREMENTS (writable
+_NO_TABLE = np.zeros((1, 1))  # arrays of the same types as there: one compiled kernel)
+_NO_BOUNDS = np.zeros(1)
+_NO_OUT = np.zeros((0, 3))
 
 
 def truth_rates(
     t: Array, ch: Array, nch: IntArray, edges: Array, pos: Array, m: int, earth: Array
 ) -> tuple[Array, Array]:
-    """``omega_ib^b`` (rad/s) and ``f^b`` (m/s^2) at the times ``t`` (any order), (n, 3) each."""
-    res = truth_points(t, False, ch, nch, edges, pos, m, earth)
+    """``omega_ib^b`` (rad/s) and ``f^b`` (m/s^2) at the times ``t`` (any order, writable and
+    contiguous), (n, 3) each (views of one (n, 6) array)."""
+    res = np.empty((t.shape[0], 6))
+    truth_points(
+        RATES, t, _NO_BREAKS, _NO_TABLE, _NO_TABLE, _NO_BOUNDS, 0, False,
+        ch, nch, edges, pos, m, earth, res, _NO_OUT,
+    )  # fmt: skip
     return res[:, 0:3], res[:, 3:6]
 
 
+_BLOCK = 64  # points whose position series sample_fields evaluates side by side
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def sample_fields(t: Array, res: Array, edges: Array, pos: Array, m: int, leg: Array) -> Array:
-    """A trajectory's sample fields from :func:`truth_points` (``full``) at ``t``, (n, 20):
+def sample_fields(t: Array, out: Array, edges: Array, pos: Array, m: int, leg: Array) -> None:
+    """A trajectory's sample fields at ``t`` into ``out`` (n, 20), whose columns 0:12 hold
+    :func:`truth_points`' ``SAMPLES`` output (the attitude columns are converted in place):
     omega_ib_b (0:3), f_b (3:6), vel_n (6:9), Euler angles roll, pitch, yaw (9:12, wrapped),
     quat_nb (12:16, w >= 0), lat, lon, alt (16:19) and wander (19). ``leg`` (P, 4 (m + 2)):
     start values and Legendre coefficients of lat, lon, alt and wander
     (``TruthModel.position``'s series, summed the same way; the quaternion is
-    ``attitude.quat_from_euler``'s formula)."""
+    ``attitude.quat_from_euler``'s formula).
+
+    The points go in blocks of ``_BLOCK``: the Legendre recurrence runs across a block (its
+    steps are independent between points, so they overlap instead of waiting on each other),
+    with every point's operations unchanged. The sine and cosine of a half angle equal to the
+    last one computed are reused (as in :func:`_state`)."""
     n = t.shape[0]
-    out = np.empty((n, 20))
-    basis = np.empty(m + 1)
+    basis = np.empty((m + 1, _BLOCK))
+    ys = np.empty(_BLOCK)
+    piece = np.empty(_BLOCK, dtype=np.intp)
+    memo = np.empty(9)  # the last half roll, pitch and yaw angles, their sines and cosines
+    for j in range(9):
+        memo[j] = np.nan
     stride = m + 2
     n_pos = edges.shape[0] - 1
     p = int(np.intp(0))  # not a literal 0: that would compile a second _find
-    for k in range(n):
-        for j in range(9):
-            out[k, j] = res[k, j]
-        roll = _wrap(res[k, 9])
-        pitch = res[k, 10]
-        yaw = _wrap(res[k, 11])
-        out[k, 9] = roll
-        out[k, 10] = pitch
-        out[k, 11] = yaw
-        hr, hp, hy = 0.5 * roll, 0.5 * pitch, 0.5 * yaw
-        sr, cr = math.sin(hr), math.cos(hr)
-        sp, cp = math.sin(hp), math.cos(hp)
-        sy, cy = math.sin(hy), math.cos(hy)
-        qw = cr * cp * cy + sr * sp * sy
-        qx = sr * cp * cy - cr * sp * sy
-        qy = cr * sp * cy + sr * cp * sy
-        qz = cr * cp * sy - sr * sp * cy
-        first = qx if qx != 0.0 else (qy if qy != 0.0 else qz)
-        if qw < 0.0 or (qw == 0.0 and first < 0.0):
-            qw, qx, qy, qz = -qw, -qx, -qy, -qz
-        out[k, 12] = abs(qw)
-        out[k, 13] = qx
-        out[k, 14] = qy
-        out[k, 15] = qz
-        p = _find(edges, n_pos, t[k], p)
-        y = (t[k] - pos[p, 0]) / pos[p, 1]
-        basis[0] = 1.0
-        if m > 0:
-            basis[1] = y
+    for k0 in range(0, n, _BLOCK):
+        nb = min(_BLOCK, n - k0)
+        for b in range(nb):
+            k = k0 + b
+            roll = _wrap(out[k, 9])
+            pitch = out[k, 10]
+            yaw = _wrap(out[k, 11])
+            hr, hp, hy = 0.5 * roll, 0.5 * pitch, 0.5 * yaw
+            if hr == memo[0] and hr != 0.0:  # not a zero: its sign may differ
+                sr, cr = memo[1], memo[2]
+            else:
+                sr, cr = math.sin(hr), math.cos(hr)
+                memo[0], memo[1], memo[2] = hr, sr, cr
+            if hp == memo[3] and hp != 0.0:
+                sp, cp = memo[4], memo[5]
+            else:
+                sp, cp = math.sin(hp), math.cos(hp)
+                memo[3], memo[4], memo[5] = hp, sp, cp
+            if hy == memo[6] and hy != 0.0:
+                sy, cy = memo[7], memo[8]
+            else:
+                sy, cy = math.sin(hy), math.cos(hy)
+                memo[6], memo[7], memo[8] = hy, sy, cy
+            out[k, 9] = roll
+            out[k, 10] = pitch
+            out[k, 11] = yaw
+            qw = cr * cp * cy + sr * sp * sy
+            qx = sr * cp * cy - cr * sp * sy
+            qy = cr * sp * cy + sr * cp * sy
+            qz = cr * cp * sy - sr * sp * cy
+            first = qx if qx != 0.0 else (qy if qy != 0.0 else qz)
+            if qw < 0.0 or (qw == 0.0 and first < 0.0):
+                qw, qx, qy, qz = -qw, -qx, -qy, -qz
+            out[k, 12] = abs(qw)
+            out[k, 13] = qx
+            out[k, 14] = qy
+            out[k, 15] = qz
+            p = _find(edges, n_pos, t[k], p)
+            piece[b] = p
+            y = (t[k] - pos[p, 0]) / pos[p, 1]
+            ys[b] = y
+            basis[0, b] = 1.0
+            if m > 0:
+                basis[1, b] = y
         for i in range(2, m + 1):
-            basis[i] = (basis[i - 1] * y * (2 * i - 1) - basis[i - 2] * (i - 1)) / i
-        # the four Legendre series (start value plus the sum in ascending order, as
-        # TruthModel.position), summed side by side
-        s_lat = s_lon = s_alt = s_wan = 0.0
-        for j in range(m + 1):
-            bj = basis[j]
-            s_lat += bj * leg[p, 1 + j]
-            s_lon += bj * leg[p, stride + 1 + j]
-            s_alt += bj * leg[p, 2 * stride + 1 + j]
-            s_wan += bj * leg[p, 3 * stride + 1 + j]
-        lat_u = leg[p, 0] + s_lat
-        lon = leg[p, stride] + s_lon
-        alt = leg[p, 2 * stride] + s_alt
-        wander = leg[p, 3 * stride] + s_wan
-        lat, flip = _fold_latitude(lat_u)
-        out[k, 16] = lat
-        out[k, 17] = lon + _PI if flip else lon
-        out[k, 18] = alt
-        out[k, 19] = wander + _PI if flip else wander
-    return out
+            up, down = 2 * i - 1, i - 1  # Bonnet's recurrence, the integers as before
+            for b in range(nb):
+                basis[i, b] = (basis[i - 1, b] * ys[b] * up - basis[i - 2, b] * down) / i
+        for b in range(nb):
+            k = k0 + b
+            p = piece[b]
+            # the four Legendre series (start value plus the sum in ascending order, as
+            # TruthModel.position), summed side by side
+            s_lat = s_lon = s_alt = s_wan = 0.0
+            for j in range(m + 1):
+                bj = basis[j, b]
+                s_lat += bj * leg[p, 1 + j]
+                s_lon += bj * leg[p, stride + 1 + j]
+                s_alt += bj * leg[p, 2 * stride + 1 + j]
+                s_wan += bj * leg[p, 3 * stride + 1 + j]
+            lat_u = leg[p, 0] + s_lat
+            lon = leg[p, stride] + s_lon
+            alt = leg[p, 2 * stride] + s_alt
+            wander = leg[p, 3 * stride] + s_wan
+            lat, flip = _fold_latitude(lat_u)
+            out[k, 16] = lat
+            out[k, 17] = lon + _PI if flip else lon
+            out[k, 18] = alt
+            out[k, 19] = wander + _PI if flip else wander
 
 
 def truth_samples(
@@ -369,9 +551,15 @@ def truth_samples(
     earth: Array,
     leg: Array,
 ) -> Array:
-    """A trajectory's sample fields at ``t``, (n, 20), columns as :func:`sample_fields`."""
-    res = truth_points(t, True, ch, nch, edges, pos, m, earth)
-    return sample_fields(t, res, edges, pos, m, leg)
+    """A trajectory's sample fields at ``t`` (writable and contiguous), (n, 20), columns as
+    :func:`sample_fields`."""
+    out = np.empty((t.shape[0], 20))
+    truth_points(
+        SAMPLES, t, _NO_BREAKS, _NO_TABLE, _NO_TABLE, _NO_BOUNDS, 0, False,
+        ch, nch, edges, pos, m, earth, out, _NO_OUT,
+    )  # fmt: skip
+    sample_fields(t, out, edges, pos, m, leg)
+    return out
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -415,105 +603,9 @@ def _calm_nodes(
     return nodes
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def quadrature_points(
-    a: Array,
-    b: Array,
-    xs: Array,
-    ws: Array,
-    bounds: Array,
-    nodes: int,
-    adaptive: bool,
-    ch: Array,
-    nch: IntArray,
-    earth: Array,
-) -> tuple[Array, Array, IntArray]:
-    """Gauss-Legendre points of the sub-intervals ``[a[i], b[i]]``: their times, the weights
-    ``half * w`` and the point count of each sub-interval (``nodes``, or with ``adaptive`` the
-    fewest that reach rounding, :func:`_calm_nodes`)."""
-    n_sub = a.shape[0]
-    counts = np.empty(n_sub, dtype=np.intp)
-    idx = np.zeros(5, dtype=np.intp)
-    g_ref = earth[9]
-    total = 0
-    for i in range(n_sub):
-        n = nodes
-        if adaptive:
-            mid = 0.5 * (a[i] + b[i])
-            for c in range(4):
-                idx[c] = _find(ch[c, 0], nch[c], mid, idx[c])
-            n = _calm_nodes(ch, idx, mid, b[i] - a[i], nodes, bounds, g_ref)
-        counts[i] = n
-        total += n
-    tq = np.empty(total)
-    wq = np.empty(total)
-    j = 0
-    for i in range(n_sub):
-        half = 0.5 * (b[i] - a[i])
-        mid = 0.5 * (a[i] + b[i])
-        n = counts[i]
-        for q in range(n):
-            tq[j] = mid + half * xs[n, q]
-            wq[j] = half * ws[n, q]
-            j += 1
-    return tq, wq, counts
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def sum_increments(
-    rates: Array, wq: Array, counts: IntArray, first: IntArray
-) -> tuple[Array, Array]:
-    """Sum ``rates * weight`` node by node into each sub-interval, then the sub-intervals one
-    by one into the sensor intervals (interval ``k`` holds the sub-intervals
-    ``first[k] .. first[k+1] - 1``): the order of ``TruthModel.increments``'s numpy sums."""
-    n_int = first.shape[0]
-    n_sub = counts.shape[0]
-    dth = np.zeros((n_int, 3))
-    dv = np.zeros((n_int, 3))
-    k = 0
-    j = 0
-    for i in range(n_sub):
-        while k + 1 < n_int and first[k + 1] <= i:
-            k += 1
-        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
-        for q in range(counts[i]):
-            wt = wq[j]
-            if q == 0:
-                s0 = rates[j, 0] * wt
-                s1 = rates[j, 1] * wt
-                s2 = rates[j, 2] * wt
-                s3 = rates[j, 3] * wt
-                s4 = rates[j, 4] * wt
-                s5 = rates[j, 5] * wt
-            else:
-                s0 += rates[j, 0] * wt
-                s1 += rates[j, 1] * wt
-                s2 += rates[j, 2] * wt
-                s3 += rates[j, 3] * wt
-                s4 += rates[j, 4] * wt
-                s5 += rates[j, 5] * wt
-            j += 1
-        if i == first[k]:
-            dth[k, 0] = s0
-            dth[k, 1] = s1
-            dth[k, 2] = s2
-            dv[k, 0] = s3
-            dv[k, 1] = s4
-            dv[k, 2] = s5
-        else:
-            dth[k, 0] += s0
-            dth[k, 1] += s1
-            dth[k, 2] += s2
-            dv[k, 0] += s3
-            dv[k, 1] += s4
-            dv[k, 2] += s5
-    return dth, dv
-
-
 def truth_increments(
-    a: Array,
-    b: Array,
-    first: IntArray,
+    t: Array,
+    brk: Array,
     xs: Array,
     ws: Array,
     bounds: Array,
@@ -526,10 +618,15 @@ def truth_increments(
     m: int,
     earth: Array,
 ) -> tuple[Array, Array]:
-    """Gauss-Legendre integrals of ``omega_ib^b`` and ``f^b`` over the sub-intervals
-    ``[a[i], b[i]]`` (ordered, each inside one piece of every channel), summed into the sensor
-    intervals: :func:`quadrature_points`, :func:`truth_points`, :func:`sum_increments`.
-    ``xs[n, :n]``, ``ws[n, :n]`` are the n-point nodes and weights on [-1, 1]."""
-    tq, wq, counts = quadrature_points(a, b, xs, ws, bounds, nodes, adaptive, ch, nch, earth)
-    rates = truth_points(tq, False, ch, nch, edges, pos, m, earth)
-    return sum_increments(rates, wq, counts, first)
+    """Gauss-Legendre integrals of ``omega_ib^b`` and ``f^b`` over ``[t[k], t[k+1]]`` (``t``
+    increasing, writable and contiguous), split at the breakpoints ``brk``: the
+    ``INCREMENTS`` mode of :func:`truth_points`, which says what ``brk``, ``xs``, ``ws``,
+    ``bounds``, ``nodes`` and ``adaptive`` are. Returns two (n - 1, 3) arrays."""
+    n_int = max(t.shape[0] - 1, 0)
+    dth = np.empty((n_int, 3))
+    dv = np.empty((n_int, 3))
+    truth_points(
+        INCREMENTS, t, brk, xs, ws, bounds, nodes, adaptive,
+        ch, nch, edges, pos, m, earth, dth, dv,
+    )  # fmt: skip
+    return dth, dv

@@ -152,18 +152,41 @@ class TruthState(NamedTuple):
     load_factor: FloatArray
 
 
+@functools.cache
+def _spectral_tables(m: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The ``m``-point Gauss-Legendre nodes ``x`` and weights ``w`` on [-1, 1], and the matrices
+    ``A`` (m+1, m): node values -> coefficients of the antiderivative from -1 (Legendre basis),
+    and ``Q`` (m, m): node values -> that antiderivative at the nodes. The same for every
+    position integral, so computed once (read-only)."""
+    x, w = npleg.leggauss(m)
+    vinv = np.linalg.inv(npleg.legvander(x, m - 1))
+    lint = np.stack([npleg.legint(np.eye(m)[j], lbnd=-1) for j in range(m)], axis=1)
+    A = lint @ vinv
+    Q = npleg.legvander(x, m) @ A
+    for arr in (x, w, A, Q):
+        arr.flags.writeable = False
+    return x, w, A, Q
+
+
+@functools.cache
+def _power_basis(n_coef: int) -> FloatArray:
+    """(n_coef, n_coef): column ``j`` holds the power-series coefficients of the Legendre
+    polynomial ``P_j`` (read-only)."""
+    to_power = np.zeros((n_coef, n_coef))
+    for j in range(n_coef):
+        to_power[: j + 1, j] = npleg.leg2poly(np.eye(n_coef)[j])
+    to_power.flags.writeable = False
+    return to_power
+
+
 class _Spectral:
     """Piecewise Legendre antiderivatives on Gauss-Legendre nodes."""
 
     def __init__(self, edges: FloatArray, m: int) -> None:
         self.edges = edges
         self.m = m
-        x, w = npleg.leggauss(m)
+        x, w, self.A, self.Q = _spectral_tables(m)
         self.x, self.w = x, w
-        vinv = np.linalg.inv(npleg.legvander(x, m - 1))
-        lint = np.stack([npleg.legint(np.eye(m)[j], lbnd=-1) for j in range(m)], axis=1)
-        self.A = lint @ vinv  # node values -> antiderivative coefficients, (m+1, m)
-        self.Q = npleg.legvander(x, m) @ self.A  # node values -> antiderivative at nodes
         a, b = edges[:-1], edges[1:]
         self.mid = 0.5 * (a + b)
         self.half = 0.5 * (b - a)
@@ -328,8 +351,7 @@ class TruthModel:
         """
         from linerr.profile._kernels import truth_rates
 
-        tt = np.array(t, dtype=float).reshape(-1)  # a writable copy: one compiled kernel
-        return truth_rates(tt, *self._packed)
+        return truth_rates(_kernel_times(t), *self._packed)
 
     def samples(self, t: npt.ArrayLike) -> dict[str, FloatArray]:
         """The fields of a :class:`Trajectory` at the times ``t``.
@@ -350,8 +372,7 @@ class TruthModel:
         """
         from linerr.profile._kernels import truth_samples
 
-        tt = np.array(t, dtype=float).reshape(-1)  # a writable copy: one compiled kernel
-        res = truth_samples(tt, *self._packed, self._legendre)
+        res = truth_samples(_kernel_times(t), *self._packed, self._legendre)
         return {
             "lat": res[:, 16],
             "lon": res[:, 17],
@@ -462,27 +483,23 @@ class TruthModel:
         """
         from linerr.profile._kernels import truth_increments
 
+        tt = _kernel_times(times)
         brk = self.controls.all_breaks()
-        brk = brk[(brk > times[0]) & (brk < times[-1])]
+        brk = brk[(brk > tt[0]) & (brk < tt[-1])]
         # drop breakpoints that (nearly) coincide with a sample instant
-        k = np.clip(np.searchsorted(times, brk), 1, len(times) - 1)
-        near = np.minimum(np.abs(brk - times[k - 1]), np.abs(brk - times[k])) < 1e-12
-        brk = brk[~near]
-        edges = np.sort(np.concatenate([times, brk]))
-        owner = np.searchsorted(times, edges[:-1], side="right") - 1
-        first = np.searchsorted(owner, np.arange(len(times) - 1))
+        k = np.clip(np.searchsorted(tt, brk), 1, len(tt) - 1)
+        near = np.minimum(np.abs(brk - tt[k - 1]), np.abs(brk - tt[k])) < 1e-12
         xs, ws, bounds = _gauss_tables(nodes)
-        return truth_increments(
-            np.ascontiguousarray(edges[:-1]),
-            np.ascontiguousarray(edges[1:]),
-            first.astype(np.intp),
-            xs,
-            ws,
-            bounds,
-            nodes,
-            adaptive,
-            *self._packed,
-        )
+        return truth_increments(tt, brk[~near], xs, ws, bounds, nodes, adaptive, *self._packed)
+
+
+def _kernel_times(t: npt.ArrayLike) -> FloatArray:
+    """``t`` as the compiled kernels take it: a flat, contiguous, writable float64 array (one
+    compiled version of each kernel), copied only when it is not one already."""
+    tt = np.asarray(t)
+    if tt.dtype == np.float64 and tt.ndim == 1 and tt.flags.c_contiguous and tt.flags.writeable:
+        return tt
+    return np.array(tt, dtype=float).reshape(-1)
 
 
 @functools.cache
@@ -519,10 +536,7 @@ def _pack(
             ch[i, j, : len(arr)] = arr
     nch = np.array([len(c.t0) for c in chans], dtype=np.intp)
     # latitude and altitude series in the power basis of the local y (Horner in the kernel)
-    n_coef = sp.m + 1
-    to_power = np.zeros((n_coef, n_coef))
-    for j in range(n_coef):
-        to_power[: j + 1, j] = npleg.leg2poly(np.eye(n_coef)[j])
+    to_power = _power_basis(sp.m + 1)
     cols = [sp.mid[:, None], sp.half[:, None]]
     for name in ("lat", "alt"):
         starts, coefs = pos[name]

@@ -9,6 +9,8 @@ Pole (the latitude fold) and times in any order (the piece search from a hint).
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -113,3 +115,89 @@ def test_fixed_nodes_sum_like_the_numpy_quadrature() -> None:
     ref_f = np.einsum("nq,nqi->ni", half[:, None] * w[None, :], st.f_b.reshape(-1, 3, 3))
     _close(dth[clean], ref_w, "delta_theta")
     _close(dv[clean], ref_f, "delta_v")
+
+
+def _subinterval_sums(model, times, nodes: int, adaptive: bool):
+    """The increments as the specification says, step by step in numpy: cut ``[t_k, t_k+1]``
+    at the control breakpoints, take each sub-interval's Gauss-Legendre points (the kernel's
+    own node-count rule, run as Python), evaluate the rates there, sum each sub-interval's
+    points in order and each interval's sub-intervals in order."""
+    from linerr.profile._kernels import _calm_nodes
+    from linerr.profile.trajectory import _gauss_tables
+
+    ch, nch, _, _, _, earth = model._packed
+    brk = model.controls.all_breaks()
+    brk = brk[(brk > times[0]) & (brk < times[-1])]
+    k = np.clip(np.searchsorted(times, brk), 1, len(times) - 1)
+    brk = brk[np.minimum(np.abs(brk - times[k - 1]), np.abs(brk - times[k])) >= 1e-12]
+    edges = np.sort(np.concatenate([times, brk]))
+    owner = np.searchsorted(times, edges[:-1], side="right") - 1
+    xs, ws, bounds = _gauss_tables(nodes)
+    tq, wq, counts = [], [], []
+    for lo, hi in itertools.pairwise(edges):
+        half, mid = 0.5 * (hi - lo), 0.5 * (lo + hi)
+        n = nodes
+        if adaptive:
+            idx = np.zeros(5, dtype=np.intp)
+            for c in range(4):
+                idx[c] = max(np.searchsorted(ch[c, 0, : nch[c]], mid, side="right") - 1, 0)
+            n = _calm_nodes.py_func(ch, idx, mid, hi - lo, nodes, bounds, earth[9])
+        tq.append(mid + half * xs[n, :n])
+        wq.append(half * ws[n, :n])
+        counts.append(n)
+    w, f = model.rates(np.concatenate(tq))
+    wq_all = np.concatenate(wq)
+    out = np.zeros((2, len(times) - 1, 3))
+    seen = np.zeros(len(times) - 1, dtype=bool)
+    j = 0
+    for i, n in enumerate(counts):
+        s = np.stack([w[j], f[j]]) * wq_all[j]
+        for q in range(1, n):
+            s = s + np.stack([w[j + q], f[j + q]]) * wq_all[j + q]
+        j += n
+        kk = owner[i]
+        out[:, kk] = out[:, kk] + s if seen[kk] else s
+        seen[kk] = True
+    return out[0], out[1]
+
+
+@pytest.mark.parametrize(("rate", "start", "stop"), [(50.0, 200.0, 420.0), (1.0, 0.0, 900.0)])
+@pytest.mark.parametrize(("nodes", "adaptive"), [(INCREMENT_NODES, True), (3, False)])
+def test_increments_are_the_subinterval_sums_of_the_rates(rate, start, stop, nodes, adaptive):
+    """The compiled increments walk the sample instants and breakpoints in one pass; they are
+    bit for bit the step-by-step sums: at 50 Hz over the snap rolls, the pop-up, the dive and
+    the pull-up (one breakpoint in some intervals), and at 1 Hz over 15 minutes (several)."""
+    tr = generate_trajectory(load_profile("thesis"), THESIS_EARTH, duration=900.0)
+    times = np.arange(start * rate, stop * rate + 1) / rate
+    dth, dv = tr.model.increments(times, nodes, adaptive=adaptive)
+    ref_th, ref_v = _subinterval_sums(tr.model, times, nodes, adaptive)
+    assert np.array_equal(dth, ref_th)
+    assert np.array_equal(dv, ref_v)
+
+
+def test_increments_of_one_instant_are_empty() -> None:
+    tr = generate_trajectory(load_profile("thesis"), THESIS_EARTH, duration=60.0)
+    dth, dv = tr.model.increments(np.array([10.0]))
+    assert dth.shape == dv.shape == (0, 3)
+
+
+def test_reused_trigonometry_and_blocks_change_nothing(trajectory) -> None:
+    """The kernels reuse the sines and cosines of a repeated heading, roll or half angle, and
+    sum the position series in blocks of points: evaluating the points one call at a time
+    (nothing to reuse, one point per block) gives the same bits, for every field."""
+    t = np.concatenate([[0.0, 0.0], np.arange(0.0, trajectory.duration, 0.37)[1:], [1.0, 1.0]])
+    w, f = trajectory.model.rates(t)
+    st = trajectory.model.samples(t)
+    for i in range(len(t)):
+        wi, fi = trajectory.model.rates(t[i : i + 1])
+        assert np.array_equal(wi[0], w[i]), t[i]
+        assert np.array_equal(fi[0], f[i]), t[i]
+    rows = [trajectory.model.samples(t[i : i + 1]) for i in range(len(t))]
+    for name, arr in st.items():
+        one = np.concatenate([r[name] for r in rows])
+        assert np.array_equal(one, arr), name
+        assert np.array_equal(np.signbit(one), np.signbit(arr)), name
+    for n in (0, 1, 63, 64, 65, 130):  # block edges
+        part = trajectory.model.samples(t[:n])
+        for name, arr in part.items():
+            assert np.array_equal(arr, st[name][:n]), (n, name)
