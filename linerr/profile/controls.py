@@ -62,6 +62,8 @@ _TWO_PI = 2.0 * math.pi
 _MIN_NORMAL_G = 0.05  # the normal load factor must stay above this while turning
 _LATERAL_TOL = 1e-9  # lateral load (g) below which the flight counts as wings level (1)
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
+_GL4_X, _GL4_W = np.polynomial.legendre.leggauss(4)
+_SORTED_MIN = 4096  # times from which Channel._piece counts an increasing array per piece
 
 
 @dataclass(frozen=True)
@@ -145,7 +147,7 @@ class Channel:
             Shaped like ``t``.
         """
         tt = np.asarray(t, dtype=float)
-        idx = np.clip(np.searchsorted(self.t0, tt, side="right") - 1, 0, len(self.t0) - 1)
+        idx = self._piece(tt)
         tau = tt - self.t0[idx]
         r0 = self.r0[idx]
         x = self.x0[idx] + r0 * tau
@@ -172,16 +174,15 @@ class Channel:
         """Value and first derivative at ``t``: :meth:`evaluate`'s first two outputs, the same
         floats, without the higher derivatives (the control builder's checks need no more)."""
         tt = np.asarray(t, dtype=float)
-        idx = np.clip(np.searchsorted(self.t0, tt, side="right") - 1, 0, len(self.t0) - 1)
+        idx = self._piece(tt)
         tau = tt - self.t0[idx]
-        r0 = self.r0[idx]
-        x = self.x0[idx] + r0 * tau
-        x1 = r0.copy()
-        dr = self.dr[idx]
-        m = dr != 0.0
+        x1 = self.r0[idx]  # a new array: the rate, plus the blends' change below
+        x = self.x0[idx] + x1 * tau
+        m = self._blends[idx]
         if np.any(m):
-            d = dr[m]
-            T = self.T[idx[m]]
+            im = idx[m]
+            d = self.dr[im]
+            T = self.T[im]
             tm = tau[m]
             s = tm / T
             sc = np.clip(s, 0.0, 1.0)
@@ -212,6 +213,27 @@ class Channel:
     @functools.cached_property
     def _starts(self) -> list[float]:
         return [float(v) for v in self.t0]
+
+    @functools.cached_property
+    def _blends(self) -> npt.NDArray[np.bool_]:
+        """Which pieces blend the rate (``dr != 0``)."""
+        return self.dr != 0.0
+
+    def _piece(self, tt: FloatArray) -> npt.NDArray[np.intp]:
+        """:meth:`evaluate`'s piece of every time: the last piece starting at or before it, the
+        first for times before the first piece.
+
+        Many times in increasing order (the control checks' grids, the position nodes) are
+        counted per piece instead of searched one by one: the same indices, a tenth of the
+        time."""
+        if tt.size >= _SORTED_MIN:
+            flat = tt.reshape(-1)
+            if np.all(flat[1:] >= flat[:-1]):  # increasing (and no NaN)
+                ends = np.searchsorted(flat, self.t0[1:], side="left")  # points before each
+                counts = np.diff(ends, prepend=0, append=flat.size)
+                return np.repeat(np.arange(len(self.t0)), counts).reshape(tt.shape)
+        idx = np.searchsorted(self.t0, tt, side="right") - 1  # at most M - 1 already
+        return np.maximum(idx, 0)
 
 
 class _ChannelBuilder:
@@ -542,6 +564,7 @@ class _Builder:
             "snap": _ChannelBuilder(0.0, 0.0),
         }
         self.spans: list[SegmentSpan] = []
+        self._gains: dict[tuple[int, bytes], float] = {}
 
     # -- helpers ---------------------------------------------------------------------------
     @property
@@ -582,12 +605,18 @@ class _Builder:
         return self.g * math.tan(bank) / V
 
     def gain(self, chans: dict[str, _ChannelBuilder], ta: float, tb: float) -> float:
-        return altitude_gain(
-            Channel.from_pieces(_tail(chans["V"], ta)),
-            Channel.from_pieces(_tail(chans["gamma"], ta)),
-            ta,
-            tb,
-        )
+        """:func:`altitude_gain` of the speed and flight-path channels from ``ta`` to ``tb``.
+
+        Remembered for the build, keyed by the exact bits of its inputs: a root find's last
+        trial and the segment's finish integrate the same channels again.
+        """
+        V, gamma = _tail(chans["V"], ta), _tail(chans["gamma"], ta)
+        key = (len(V), np.array([*V, *gamma, (ta, tb, 0.0, 0.0, 0.0)]).tobytes())
+        out = self._gains.get(key)
+        if out is None:
+            out = altitude_gain(Channel.from_pieces(V), Channel.from_pieces(gamma), ta, tb)
+            self._gains[key] = out
+        return out
 
     # -- segments ----------------------------------------------------------------------------
     def level(self, seg: SegmentSpec) -> None:
@@ -864,7 +893,7 @@ def _check_segments(ctl: Controls, spec: ProfileSpec) -> None:
     """Reject segments that exceed the load-factor limit, push to negative g or go underground."""
     h = ctl.start_alt
     by_index = {s.index: s for s in spec.segments}
-    xg, wg = np.polynomial.legendre.leggauss(4)
+    xg, wg = _GL4_X, _GL4_W
     # every span's samples (20 Hz) and their Gauss points, evaluated in one call each (the
     # values are pointwise, so the same as span by span); the altitude needs V and gamma only
     grids = []

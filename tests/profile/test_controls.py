@@ -117,3 +117,55 @@ def test_build_controls_failure_is_not_remembered(monkeypatch) -> None:
         with pytest.raises(ScenarioError, match=r"segment\[19\]\.until"):
             build_controls(bad, g_ref=9.80665)
     assert len(controls_module._BUILT) == known
+
+
+def test_increasing_times_are_counted_per_piece_to_the_same_bits() -> None:
+    """Many increasing times take the per-piece count instead of the search (Channel._piece):
+    values and derivatives are bit for bit those of the same times out of order (searched),
+    with times repeated, before the first piece and past the last, flat and 2-D."""
+    ctl = build_controls(load_profile("thesis"), g_ref=G)
+    rng = np.random.default_rng(5)
+    n = controls_module._SORTED_MIN + 1000
+    t = np.sort(np.concatenate([rng.uniform(-5.0, ctl.t_end + 5.0, n), ctl.all_breaks()]))
+    t = np.concatenate([t[:10], t[:10], t[10:]])  # repeats
+    t.sort()
+    order = rng.permutation(len(t))
+    back = np.argsort(order)
+    for ch in (ctl.V, ctl.gamma, ctl.psi, ctl.snap):
+        assert np.array_equal(ch._piece(t), ch._piece(t[order])[back])
+        for sorted_out, shuffled_out in zip(ch.evaluate(t), ch.evaluate(t[order]), strict=True):
+            assert np.array_equal(sorted_out, shuffled_out[back])
+        for sorted_out, shuffled_out in zip(ch.value_rate(t), ch.value_rate(t[order]), strict=True):
+            assert np.array_equal(sorted_out, shuffled_out[back])
+        grid = t[: (len(t) // 4) * 4].reshape(-1, 4)
+        assert np.array_equal(ch.value_rate(grid)[0], ch.value_rate(grid.ravel())[0].reshape(-1, 4))
+    short = t[:: len(t) // 100]  # below _SORTED_MIN: searched, the same values
+    assert np.array_equal(
+        ctl.gamma.value_rate(short)[0], ctl.gamma.value_rate(t)[0][:: len(t) // 100]
+    )
+
+
+def test_altitude_gains_remembered_within_a_build_are_the_computed_ones(monkeypatch) -> None:
+    """The builder remembers altitude gains by the exact bits of their inputs: a build that
+    recomputes every one gives the same controls."""
+    spec = load_profile("thesis")
+    monkeypatch.setattr(controls_module, "_BUILT", OrderedDict())
+    remembered = build_controls(spec, g_ref=G)
+    monkeypatch.setattr(controls_module, "_BUILT", OrderedDict())
+    monkeypatch.setattr(controls_module._Builder, "gain", _gain_every_time)
+    fresh = build_controls(spec, g_ref=G)
+    for name in ("V", "gamma", "psi", "snap"):
+        for field in ("t0", "T", "x0", "r0", "dr"):
+            a, b = getattr(getattr(remembered, name), field), getattr(getattr(fresh, name), field)
+            assert np.array_equal(a, b), (name, field)
+    assert remembered.spans == fresh.spans
+
+
+def _gain_every_time(self, chans, ta: float, tb: float) -> float:
+    tail = controls_module._tail
+    return controls_module.altitude_gain(
+        Channel.from_pieces(tail(chans["V"], ta)),
+        Channel.from_pieces(tail(chans["gamma"], ta)),
+        ta,
+        tb,
+    )
