@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["sample_frames"]
+__all__ = ["sample_frames", "series_matrices"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -131,3 +131,90 @@ def sample_frames(
             Ma[j, i, 2] = r2
             dvc[j, i] = r0 * dv[j, 0] + r1 * dv[j, 1] + r2 * dv[j, 2]
     return Mg, Ma, dvc
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def series_matrices(
+    A: NDArray[np.float64],
+    w_phi: NDArray[np.float64],
+    w_g0: NDArray[np.float64],
+    w_g1: NDArray[np.float64],
+    nc: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``Phi = sum_p w_phi[p] A^p`` and the first ``nc`` columns of ``G0 = sum_p w_g0[p] A^p``
+    and ``T G1 = sum_p w_g1[p] A^p`` for every step (``linerr.errormodel.model._series``).
+
+    Parameters
+    ----------
+    A : ndarray, shape (K, n, n)
+        ``F T`` of every step (dimensionless).
+    w_phi, w_g0, w_g1 : ndarray, shape (order + 1,)
+        Series weights; ``w_phi[0:2] = 1``, ``w_g0[0] = 1, w_g0[1] = 0``, ``w_g1[0] = 0,
+        w_g1[1] = 1`` (the first two terms are formed directly).
+    nc : int
+        Input columns formed (psi and dv).
+
+    Returns
+    -------
+    Phi : ndarray, shape (K, n, n)
+    G0, TG1 : ndarray, shape (K, n, nc)
+
+    Notes
+    -----
+    The powers are products with ``A``'s nonzeros only (32-34 of the 121 entries of the
+    thesis model's ``F``), column by column in row order; the sums' terms are those of the
+    dense products less the zero ones, so the result equals numpy's dense batched products to
+    rounding (1e-16 of the matrices' scale, ``tests/errormodel``).
+    """
+    K = A.shape[0]
+    n = A.shape[1]
+    order = w_phi.size - 1
+    Phi = np.empty((K, n, n))
+    G0 = np.empty((K, n, nc))
+    TG1 = np.empty((K, n, nc))
+    P = np.empty((n, n))
+    Q = np.empty((n, n))
+    rows = np.empty(n * n, dtype=np.intp)
+    cols = np.empty(n * n, dtype=np.intp)
+    vals = np.empty(n * n)
+    for k in range(K):
+        nnz = 0
+        for j in range(n):  # A's nonzeros column by column, rows ascending
+            for r in range(n):
+                a = A[k, r, j]
+                if a != 0.0:
+                    rows[nnz] = r
+                    cols[nnz] = j
+                    vals[nnz] = a
+                    nnz += 1
+        for i in range(n):
+            for j in range(n):
+                a = A[k, i, j]
+                P[i, j] = a
+                Phi[k, i, j] = (1.0 if i == j else 0.0) + a
+            for j in range(nc):
+                G0[k, i, j] = 1.0 if i == j else 0.0
+                TG1[k, i, j] = A[k, i, j]
+        for p in range(2, order + 1):
+            for i in range(n):
+                for j in range(n):
+                    Q[i, j] = 0.0
+            for z in range(nnz):
+                r = rows[z]
+                j = cols[z]
+                a = vals[z]
+                for i in range(n):
+                    Q[i, j] += P[i, r] * a
+            fp = w_phi[p]
+            g0 = w_g0[p]
+            g1 = w_g1[p]
+            for i in range(n):
+                for j in range(n):
+                    q = Q[i, j]
+                    P[i, j] = q
+                    Phi[k, i, j] += q * fp
+                for j in range(nc):
+                    q = Q[i, j]
+                    G0[k, i, j] += q * g0
+                    TG1[k, i, j] += q * g1
+    return Phi, G0, TG1

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from linerr.earth import EarthModel
-from linerr.errormodel._kernels import sample_frames
+from linerr.errormodel._kernels import sample_frames, series_matrices
 from linerr.errormodel.layout import EULER_PITCH_LIMIT, INIT_SOURCES, LINEAR_OUTPUTS, N_STATES
 from linerr.errors import LinerrError
 from linerr.profile.trajectory import TrajectoryLike
@@ -312,6 +312,19 @@ def _init_map(
     return X0
 
 
+def _series_weights(order: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The weights of ``A^p``, ``p = 0 .. order``, in ``Phi``, ``G0`` and ``T G1``
+    (:func:`_series`)."""
+    c = [
+        1.0 / (2.0 * math.factorial(p + 1)) - 1.0 / (math.factorial(p) * (p + 2))
+        for p in range(order + 1)
+    ]
+    w_phi = np.array([1.0 / math.factorial(p) for p in range(order + 1)])
+    w_g0 = np.array([1.0 / math.factorial(p + 1) + 6.0 * c[p] for p in range(order + 1)])
+    w_g1 = np.array([-12.0 * c[p] for p in range(order + 1)])
+    return w_phi, w_g0, w_g1
+
+
 def _series(A: FloatArray, n_cols: int = 6) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Batched ``Phi = exp(A)`` and the moment input matrices ``G0``, ``T G1``.
 
@@ -320,28 +333,11 @@ def _series(A: FloatArray, n_cols: int = 6) -> tuple[FloatArray, FloatArray, Flo
     zeroth and first moments ``m0 = sum u``, ``m1 = sum tau u`` (``tau`` time to the step end) is
     ``G0 m0 + G1 m1``, exact when the input rate varies linearly within the step. Only the
     first ``n_cols`` columns of ``G0`` and ``T G1`` are formed (inputs enter psi and dv only).
+    The series runs to ``A^8`` (:func:`linerr.errormodel._kernels.series_matrices`).
     """
     n = A.shape[-1]
-    nc = min(n, n_cols)
-    eye = np.broadcast_to(np.eye(n), A.shape)
-    Phi = eye + A
-    G0 = np.array(eye[..., :nc])
-    TG1 = A[..., :nc].copy()  # p = 1 term: -12 c_1 = 1
-    P = A
-    tmp = np.empty_like(A)
-    tmp_c = np.empty_like(G0)
-    for p in range(2, _SERIES_ORDER + 1):
-        P = P @ A
-        fp = math.factorial(p)
-        c_p = 1.0 / (2.0 * math.factorial(p + 1)) - 1.0 / (fp * (p + 2))
-        np.multiply(P, 1.0 / fp, out=tmp)
-        Phi += tmp
-        Pc = P[..., :nc]
-        np.multiply(Pc, 1.0 / math.factorial(p + 1) + 6.0 * c_p, out=tmp_c)
-        G0 += tmp_c
-        np.multiply(Pc, -12.0 * c_p, out=tmp_c)
-        TG1 += tmp_c
-    return Phi, G0, TG1
+    w_phi, w_g0, w_g1 = _series_weights(_SERIES_ORDER)
+    return series_matrices(np.ascontiguousarray(A, dtype=float), w_phi, w_g0, w_g1, min(n, n_cols))
 
 
 @dataclass(frozen=True)

@@ -155,6 +155,39 @@ def test_series_matches_expm():
         assert_allclose(got, J0, rtol=0, atol=1e-12 * np.max(np.abs(J0)))
 
 
+def test_series_equals_the_dense_powers():
+    """The compiled series (products with A's nonzeros only) equals the dense numpy powers of
+    the same sums to rounding (the dense products add zeros, and their summation order may
+    differ): 1e-15 of each matrix's scale (measured 5.5e-19 here and 1.1e-16 on the thesis
+    mission's 1,800 steps), on a model with the sparsity of the real one."""
+    from linerr.errormodel.model import _SERIES_ORDER, _series_weights
+
+    rng = np.random.default_rng(8)
+    K = 30
+    F = system_matrices(
+        THESIS_EARTH,
+        rng.uniform(-1.2, 1.2, K),
+        rng.uniform(0, 1e4, K),
+        rng.uniform(-3, 3, K),
+        rng.normal(0, 250, (K, 3)),
+        rng.normal(0, 30, (K, 3)),
+        default_vertical(THESIS_EARTH, 20.0),
+    )
+    assert 25 <= int(np.count_nonzero(F[0])) <= 45  # sparse, as the real model
+    w_phi, w_g0, w_g1 = _series_weights(_SERIES_ORDER)
+    # the dense form, in the kernel's order of terms: I + A, I and A first, then A^2 .. A^8
+    eye = np.broadcast_to(np.eye(11), F.shape)
+    Phi, G0, TG1, P = eye + F, eye[..., :6].copy(), F[..., :6].copy(), F
+    for p in range(2, _SERIES_ORDER + 1):
+        P = P @ F
+        Phi = Phi + P * w_phi[p]
+        G0 = G0 + P[..., :6] * w_g0[p]
+        TG1 = TG1 + P[..., :6] * w_g1[p]
+    got = _series(F)
+    for a, r in zip(got, (Phi, G0, TG1), strict=True):
+        assert np.max(np.abs(a - r)) <= 1e-15 * np.max(np.abs(r))
+
+
 def test_layout_names():
     assert STATE_LAYOUT.size == 11
     assert STATE_LAYOUT.index("alt") == 9
