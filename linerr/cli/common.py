@@ -101,9 +101,72 @@ def progress_bar(label: str) -> Any:
     return _Bar()
 
 
+def _unstyled_stdout() -> bool:
+    """Whether rich would print to ``sys.stdout`` without any style or box substitution.
+
+    That is: not Windows (legacy consoles get narrower, safer boxes), no ``FORCE_COLOR`` or
+    ``TTY_COMPATIBLE`` (rich's overrides of the terminal test), not under IPython or Jupyter,
+    a UTF-8 stream that is not rich's own redirection of a live display, and not a terminal.
+    Any doubt answers False, and rich prints the table.
+    """
+    import builtins
+    import os
+    import sys
+
+    if sys.platform == "win32" or hasattr(builtins, "get_ipython"):
+        return False
+    if "FORCE_COLOR" in os.environ or "TTY_COMPATIBLE" in os.environ:
+        return False
+    stream = sys.stdout
+    if stream is None or hasattr(stream, "rich_proxied_file"):
+        return False
+    encoding = (getattr(stream, "encoding", "utf-8") or "utf-8").lower()
+    if not encoding.startswith("utf"):
+        return False
+    try:
+        return not stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
 def print_table(title: str, columns: list[str], rows: list[list[str]]) -> None:
+    """Print a table: a left-justified title, the first column left-justified, the others
+    right-justified, every cell read whole (never wrapped or cut).
+
+    Parameters
+    ----------
+    title : str
+        Title above the table, wrapped to the table's width.
+    columns : list of str
+        Column headers (plain text: ``"[deg]"`` is a unit, not a rich style tag).
+    rows : list of list of str
+        Cells, one per column.
+
+    Notes
+    -----
+    Into a pipe or a file the table is plain text, drawn by :mod:`linerr.cli.table` (the same
+    bytes rich draws, without importing rich); in a terminal, or for text that module does not
+    draw, rich prints it with its styles.
+    """
     if State.quiet:
         return
+    if _unstyled_stdout():
+        from linerr.cli.table import render_plain
+
+        text = render_plain(title, columns, rows)
+        if text is not None:
+            import sys
+
+            sys.stdout.write(text)
+            sys.stdout.flush()
+            return
+    print_rich_table(title, columns, rows)
+
+
+def print_rich_table(title: str, columns: list[str], rows: list[list[str]]) -> None:
+    """Print the table of :func:`print_table` with rich, whatever the output is."""
+    import shutil
+
     from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
@@ -117,8 +180,6 @@ def print_table(title: str, columns: list[str], rows: list[list[str]]) -> None:
         )
     for row in rows:
         table.add_row(*(escape(cell) for cell in row))
-    import shutil
-
     # Tables are read whole: as wide as their longest cells need, whatever the terminal says.
     needed = (
         sum(max(len(c) for c in [col, *(r[i] for r in rows)]) + 3 for i, col in enumerate(columns))
