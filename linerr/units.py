@@ -488,14 +488,17 @@ def _check_kind(kind: str, field: str) -> None:
         )
 
 
-def _lookup_unit(unit: str, *, field: str, kind: str | None, context: str) -> _UnitInfo:
-    """Parse a unit string, turning internal failures into UnitError with a helpful message."""
-    tail = f"; {_expected(kind)}" if kind is not None else ""
+def _lookup_unit(unit: str, *, field: str, kind: str | None, text: str) -> _UnitInfo:
+    """Parse a unit string, turning internal failures into UnitError with a helpful message
+    that quotes `text` (the quantity string, or the unit itself)."""
     try:
         return _unit_info(unit)
-    except _UnknownUnitError as exc:
-        raise UnitError(f"{field}: unknown unit {exc} in {context}{tail}") from None
-    except _UnitSyntaxError as exc:
+    except (_UnknownUnitError, _UnitSyntaxError) as exc:
+        # The message is built only here: tables convert thousands of values without error.
+        tail = f"; {_expected(kind)}" if kind is not None else ""
+        context = _quote(text)
+        if isinstance(exc, _UnknownUnitError):
+            raise UnitError(f"{field}: unknown unit {exc} in {context}{tail}") from None
         raise UnitError(f"{field}: cannot parse {context} as a unit ({exc}){tail}") from None
 
 
@@ -563,7 +566,7 @@ def parse_quantity(text: str | float | int, kind: str, *, field: str = "value") 
         raise UnitError(f"{field}: {_quote(text)} is not finite; {_expected(kind)}")
     if not unit:
         return _bare(magnitude, _quote(text), kind, field)
-    info = _lookup_unit(unit, field=field, kind=kind, context=_quote(text))
+    info = _lookup_unit(unit, field=field, kind=kind, text=text)
     if not _matches(info.signature, kind):
         raise UnitError(
             f"{field}: {_quote(text)} has dimension of {_describe(info.signature)}, "
@@ -592,7 +595,7 @@ def _factor(unit: str, kind: str | None, field: str) -> float:
         _check_kind(kind, field)
     if not isinstance(unit, str):
         raise UnitError(f"{field}: expected a unit string, got {type(unit).__name__} {unit!r}")
-    info = _lookup_unit(unit, field=field, kind=kind, context=_quote(unit))
+    info = _lookup_unit(unit, field=field, kind=kind, text=unit)
     if kind is not None and not _matches(info.signature, kind):
         raise UnitError(
             f"{field}: unit {_quote(unit)} has dimension of {_describe(info.signature)}, "
@@ -603,6 +606,9 @@ def _factor(unit: str, kind: str | None, field: str) -> float:
 
 def _scale(value: Any, factor: float, divide: bool) -> float | NDArray[np.float64]:
     """Multiply (or divide) a scalar or array by a unit factor; scalars stay Python floats."""
+    if type(value) is float or type(value) is np.float64:  # the common cases, checked first
+        scalar = float(value)
+        return scalar / factor if divide else scalar * factor
     if isinstance(value, bool | np.bool_):
         raise UnitError(f"value: {value!r} is a boolean, expected a number or an array")
     if isinstance(value, numbers.Real):
