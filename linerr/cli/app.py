@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 import click
 
 from linerr import __version__
+from linerr.cli.collector import tune_collector
 from linerr.errors import LinerrError
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -78,44 +79,6 @@ def echo(text: str = "") -> None:
 
 scenario_argument = click.argument("scenario", required=False, metavar="[SCENARIO]")
 
-GC_THRESHOLD0 = 2000
-"""First-generation threshold of the cyclic garbage collector while a command runs: CPython
-3.13's default (3.11 and 3.12 use 700). A command's imports and numba's first kernel load make
-some 10^5 long-lived objects and almost no cyclic garbage; at 700 the collector walks them
-again and again (about 0.05 s of ``linerr budget``)."""
-
-_exit_freeze_registered = False
-
-
-def _freeze_at_exit() -> None:
-    """Move every object to the collector's permanent generation (:func:`gc.freeze`).
-
-    Registered with :mod:`atexit` by the command group: the interpreter's shutdown otherwise
-    runs full collections over every object left (about 0.15 s once numba is loaded) to free
-    memory the operating system takes back anyway. Reference counting still frees what it
-    frees, and atexit handlers registered later (pools, clusters) have run already.
-    """
-    import gc
-
-    gc.freeze()
-
-
-def _tune_gc(ctx: click.Context) -> None:
-    """The collector settings of a command: :data:`GC_THRESHOLD0` until the command returns
-    (then the previous threshold again, for in-process callers such as tests), and
-    :func:`_freeze_at_exit` once per process."""
-    import atexit
-    import gc
-
-    global _exit_freeze_registered
-    if not _exit_freeze_registered:
-        atexit.register(_freeze_at_exit)
-        _exit_freeze_registered = True
-    first, second, third = gc.get_threshold()
-    if 0 < first < GC_THRESHOLD0:
-        gc.set_threshold(GC_THRESHOLD0, second, third)
-        ctx.call_on_close(lambda: gc.set_threshold(first, second, third))
-
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="linerr")
@@ -136,7 +99,7 @@ def main(ctx: click.Context, quiet: bool, debug: bool) -> None:
     """
     State.quiet = quiet
     State.debug = debug
-    _tune_gc(ctx)
+    tune_collector(ctx)
     # The command line only writes figures to files; the library never picks a backend.
     os.environ.setdefault("MPLBACKEND", "Agg")
 

@@ -13,6 +13,7 @@ from linerr.cli.app import (
     main,
     scenario_argument,
 )
+from linerr.cli.collector import collector_paused
 from linerr.cli.common import (
     check_outputs,
     duration_option,
@@ -53,6 +54,21 @@ def budget(
       linerr budget --time "20 min" --json budget.json
       linerr budget my.toml --duration "84 min"
     """
+    # The budget makes next to no cyclic garbage; the collector would only walk the objects of
+    # the imports and numba's set-up again and again (collector_paused).
+    with collector_paused():
+        _budget(scenario, at_time, units, histories, json_path, duration)
+
+
+def _budget(
+    scenario: str | None,
+    at_time: str | None,
+    units: str,
+    histories: bool,
+    json_path: Path | None,
+    duration: str | None,
+) -> None:
+    """The work of :func:`budget` (its options, as click parsed them)."""
     from linerr.fileio import write_json
     from linerr.propagate import group_rows
     from linerr.scenario import load_scenario

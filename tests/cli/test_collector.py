@@ -1,4 +1,4 @@
-"""The garbage-collector settings of a command (linerr.cli.app): set while it runs, restored
+"""The garbage-collector settings of a command (linerr.cli.collector): set while it runs, restored
 after it, and every object frozen when the process exits."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import sys
 from click.testing import CliRunner
 
 from linerr.cli import main
-from linerr.cli.app import GC_THRESHOLD0
+from linerr.cli.collector import GC_THRESHOLD0, collector_paused
 
 _PROBE = """
 import atexit, gc, sys
@@ -59,3 +59,28 @@ def test_the_process_freezes_its_objects_at_exit() -> None:
     )
     assert "thesis" in proc.stdout
     assert proc.stdout.strip().splitlines()[-1] == "frozen at exit: True"
+
+
+def test_collector_paused_pauses_and_leaves_no_object_frozen() -> None:
+    assert gc.isenabled()
+    with collector_paused():
+        assert not gc.isenabled()
+        made = [[i] for i in range(5000)]  # young objects, more than one generation's worth
+    assert gc.isenabled()
+    assert gc.get_freeze_count() == 0
+    assert gc.get_count()[0] < 100  # moved on to the oldest generation, not left to walk
+    assert gc.is_tracked(made[0])
+
+
+def test_collector_paused_restores_a_disabled_collector_and_others_frozen_objects() -> None:
+    gc.disable()
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        with collector_paused():
+            pass
+        assert not gc.isenabled()
+        assert gc.get_freeze_count() == frozen  # not unfrozen by the block
+    finally:
+        gc.unfreeze()
+        gc.enable()
