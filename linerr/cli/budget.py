@@ -69,7 +69,6 @@ def _budget(
     duration: str | None,
 ) -> None:
     """The work of :func:`budget` (its options, as click parsed them)."""
-    from linerr.fileio import write_json
     from linerr.propagate import group_rows
     from linerr.scenario import load_scenario
     from linerr.units import parse_quantity
@@ -112,6 +111,8 @@ def _budget(
         )
     data["scenario"] = {"name": sc.name, "source": sc.source, "sha256": sc.sha256}
     if json_path is not None:
+        from linerr.fileio import write_json
+
         write_json(json_path, data, field="--json")
         echo(f"written: {json_path}")
 

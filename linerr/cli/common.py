@@ -49,12 +49,14 @@ def check_outputs(
     scheduler: str | None = None,
 ) -> None:
     """Check output paths and the scheduler before anything is computed (exit 2 if refused)."""
-    from linerr.fileio import check_figure_path, check_output_file
-
     if json_path is not None:
+        from linerr.fileio import check_output_file
+
         check_output_file(json_path, field="--json")
     for option, path in figures:
         if path is not None:
+            from linerr.fileio import check_figure_path
+
             check_figure_path(path, field=option)
     if scheduler is not None:
         from linerr.scaleout.executor import check_scheduler
