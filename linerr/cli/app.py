@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 import click
 
 from linerr import __version__
+from linerr.cli.collector import tune_collector
 from linerr.errors import LinerrError
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -83,7 +84,8 @@ scenario_argument = click.argument("scenario", required=False, metavar="[SCENARI
 @click.version_option(__version__, prog_name="linerr")
 @click.option("--quiet", "-q", is_flag=True, help="Print only errors.")
 @click.option("--debug", is_flag=True, help="Show the Python traceback of a failure.")
-def main(quiet: bool, debug: bool) -> None:
+@click.pass_context
+def main(ctx: click.Context, quiet: bool, debug: bool) -> None:
     """linerr: linear covariance and error analysis of strapdown inertial navigation.
 
     SCENARIO is a scenario TOML file or the name of a bundled scenario; every command uses the
@@ -97,6 +99,7 @@ def main(quiet: bool, debug: bool) -> None:
     """
     State.quiet = quiet
     State.debug = debug
+    tune_collector(ctx)
     # The command line only writes figures to files; the library never picks a backend.
     os.environ.setdefault("MPLBACKEND", "Agg")
 
