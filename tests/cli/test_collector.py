@@ -80,7 +80,10 @@ def test_collector_paused_restores_a_disabled_collector_and_others_frozen_object
         with collector_paused():
             pass
         assert not gc.isenabled()
-        assert gc.get_freeze_count() == frozen  # not unfrozen by the block
+        # not unfrozen by the block: an unfreeze empties the permanent generation, while frozen
+        # objects that reference counting frees meanwhile (another thread runs under xdist)
+        # only lower the count by a few
+        assert gc.get_freeze_count() > frozen // 2
     finally:
         gc.unfreeze()
         gc.enable()
