@@ -2,11 +2,12 @@
 
 Public API: :func:`simulate` (one run), :func:`monte_carlo` (many random runs on a local pool),
 the Monte Carlo engine that :mod:`linerr.scaleout` and the validation build on (:func:`make_job`,
-:func:`run_chunk`, :func:`run_seed`, :class:`MonteCarloJob`, :class:`MonteCarloChunk`,
-:class:`LightTrajectory`), the result objects :class:`SimulationResult` and
-:class:`MonteCarloResult`, and the stationary alignment (:func:`align_stationary`,
-:func:`aligned_attitude`, docs/alignment.md). The baro reference's errors (``baro=`` of
-:func:`simulate`) are :class:`linerr.baro.BaroErrors` (also importable from here, as before).
+:func:`run_chunk`, :func:`run_seed`, :func:`run_generator`, :class:`MonteCarloJob`,
+:class:`MonteCarloChunk`, :class:`LightTrajectory`), the result objects
+:class:`SimulationResult` and :class:`MonteCarloResult`, and the stationary alignment
+(:func:`align_stationary`, :func:`aligned_attitude`, docs/alignment.md). The baro reference's
+errors (``baro=`` of :func:`simulate`) are :class:`linerr.baro.BaroErrors` (also importable
+from here, as before).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from linerr.nav.montecarlo import (
     make_job,
     monte_carlo,
     run_chunk,
+    run_generator,
     run_seed,
 )
 from linerr.nav.result import (
@@ -61,6 +63,7 @@ __all__ = [
     "monte_carlo",
     "resolve_selection",
     "run_chunk",
+    "run_generator",
     "run_seed",
     "simulate",
 ]

@@ -217,7 +217,8 @@ class MonteCarloResult:
         Sample mean and sample standard deviation (``ddof=1``) over runs, ``(n_time,)``.
     n_runs : int
     seed : int or None
-        Root seed; run ``i`` used ``numpy.random.SeedSequence(seed).spawn(n_runs)[i]``.
+        Root seed; run ``i`` used :func:`linerr.nav.run_generator`, SFC64 seeded with
+        ``numpy.random.SeedSequence(seed).spawn(n_runs)[i]``.
     algorithm : str
     sources : tuple of str
     truth_lat, truth_alt : ndarray, shape (n_time,)

@@ -38,6 +38,7 @@ from linerr.scaleout.montecarlo import (
     default_chunk_size,
     merge_moments,
     monte_carlo,
+    run_generator,
     run_seed,
 )
 from linerr.scaleout.store import STORE_FORMAT, ChunkStore, params_hash
@@ -75,6 +76,7 @@ __all__ = [
     "monte_carlo",
     "open_backend",
     "params_hash",
+    "run_generator",
     "run_seed",
     "spec_margin",
     "sweep",

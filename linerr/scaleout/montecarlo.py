@@ -1,8 +1,9 @@
 """Monte Carlo in chunks of runs on any backend, streamed to a study folder, resumable.
 
 A chunk is the run range ``[i0, i1)``; run ``i`` uses the generator
-``default_rng(SeedSequence(seed, spawn_key=(i,)))``, which is exactly
-``SeedSequence(seed).spawn(n_runs)[i]`` of :func:`linerr.nav.monte_carlo`, so every run is the
+:func:`linerr.nav.run_generator` (SFC64 seeded with ``SeedSequence(seed, spawn_key=(i,))``, which
+is exactly ``SeedSequence(seed).spawn(n_runs)[i]``) of :func:`linerr.nav.monte_carlo`, so every
+run is the
 same bit for bit whatever the backend, the number of workers or the order of completion. A worker
 reduces its chunk to the count, the mean and the sum of squared deviations (M2, two-pass within
 the chunk) per output and time; the caller merges the chunks pairwise in chunk-index order
@@ -33,6 +34,7 @@ from linerr.nav.montecarlo import (
     MonteCarloJob,
     make_job,
     run_chunk,
+    run_generator,
     run_seed,
 )
 from linerr.nav.result import OUTPUT_NAMES, SI_UNITS, MonteCarloResult, _convert, _readonly
@@ -46,6 +48,7 @@ __all__ = [
     "default_chunk_size",
     "merge_moments",
     "monte_carlo",
+    "run_generator",
     "run_seed",
 ]
 
@@ -331,8 +334,9 @@ def monte_carlo(
     n_runs : int
         Number of runs, >= 1.
     seed : int or None
-        Root seed; run ``i`` uses ``SeedSequence(seed).spawn(n_runs)[i]``. ``None`` draws fresh
-        entropy (recorded in the result's ``seed``); a study folder needs an explicit seed.
+        Root seed; run ``i`` uses :func:`run_generator` (``SeedSequence(seed).spawn(n_runs)[i]``).
+        ``None`` draws fresh entropy (recorded in the result's ``seed``); a study folder needs an
+        explicit seed.
     algorithm : {"thesis", "exact", "thesis-literal"}
     scheduler : str, distributed.Client or None
         See :func:`linerr.scaleout.open_backend`: None / ``"processes"`` (local pool),

@@ -541,7 +541,7 @@ def constant_draws(
     """The constant terms' values of every run of a Monte Carlo, replayed.
 
     :mod:`linerr.nav.montecarlo` draws run ``i``'s terms first from
-    ``default_rng(run_seed(seed, i))`` with :func:`linerr.sensors.make_draw` (``mode="random"``),
+    ``run_generator(seed, i)`` with :func:`linerr.sensors.make_draw` (``mode="random"``),
     then a ``given`` alignment's initial errors, then the baro bias and scale factor
     (:meth:`linerr.baro.BaroErrors.random`); the same calls give the same values.
 
@@ -565,13 +565,13 @@ def constant_draws(
     ndarray, shape (n_runs, len(names))
         SI values (0 for a source the draw leaves off).
     """
-    from linerr.nav import run_seed
+    from linerr.nav import run_generator
     from linerr.sensors import make_draw
 
     names = list(names)
     W = np.zeros((int(n_runs), len(names)))
     for i in range(int(n_runs)):
-        rng = np.random.default_rng(run_seed(seed, i))
+        rng = run_generator(seed, i)
         draw = make_draw(sensor_set, mode="random", rng=rng, only=only, scale=scale)
         values = {n: draw.value(n) for n in names if n in draw.enabled}
         if alignment is not None and alignment.mode == "given":

@@ -9,7 +9,15 @@ import pytest
 
 from linerr.earth import THESIS_EARTH
 from linerr.errors import LinerrError
-from linerr.nav import OUTPUT_NAMES, make_job, monte_carlo, run_chunk, run_seed, simulate
+from linerr.nav import (
+    OUTPUT_NAMES,
+    make_job,
+    monte_carlo,
+    run_chunk,
+    run_generator,
+    run_seed,
+    simulate,
+)
 from linerr.nav.simulate import prepare_draw
 from linerr.sensors import load_sensor_set
 from tests.nav.synthetic import stationary_trajectory
@@ -42,12 +50,21 @@ def test_chunks_reassemble_the_monte_carlo_bit_for_bit(trajectory: Any) -> None:
     assert run_chunk(job, 3, 7, keep_runs=False).runs is None
 
 
+def test_run_generator_is_sfc64_from_the_run_seed() -> None:
+    """A run's generator is numpy's SFC64 seeded with the run's seed sequence (the documented
+    stream: the same numbers in every process and backend)."""
+    g = run_generator(42, 3)
+    assert isinstance(g.bit_generator, np.random.SFC64)
+    ref = np.random.Generator(np.random.SFC64(np.random.SeedSequence(42).spawn(4)[3]))
+    assert np.array_equal(g.standard_normal(8), ref.standard_normal(8))
+
+
 def test_a_run_is_the_simulator_with_its_own_generator(trajectory: Any) -> None:
     sset = load_sensor_set("thesis-laser")
     job = make_job(trajectory, sset, seed=5, only="accel", scale={"accel.bias": 2.0})
     assert job.sources == tuple(n for n in sset.names if n.startswith("accel"))
     chunk = run_chunk(job, 2, 3)
-    rng = np.random.default_rng(run_seed(5, 2))
+    rng = run_generator(5, 2)
     draw, _ = prepare_draw(sset, mode="random", rng=rng, only="accel", scale={"accel.bias": 2.0})
     one = simulate(trajectory, sset, draw, rng=rng)
     assert chunk.runs is not None

@@ -272,7 +272,7 @@ def test_monte_carlo_with_sensors_matches_single_runs() -> None:
     seqs = np.random.SeedSequence(3).spawn(4)
     from linerr.nav.simulate import prepare_draw
 
-    rng = np.random.default_rng(seqs[2])
+    rng = np.random.Generator(np.random.SFC64(seqs[2]))  # linerr.nav.run_generator(3, 2)
     draw, _ = prepare_draw(sset, mode="random", rng=rng, only="gyro")
     one = simulate(tr, sset, draw, rng=rng)
     np.testing.assert_array_equal(mc.histories["yaw"][2], one.errors["yaw"])

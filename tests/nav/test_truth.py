@@ -10,7 +10,7 @@ import pytest
 from linerr.earth import THESIS_EARTH
 from linerr.errors import LinerrError
 from linerr.frames import C_e_n
-from linerr.nav import OUTPUT_NAMES, make_job, run_chunk, run_seed, simulate
+from linerr.nav import OUTPUT_NAMES, make_job, run_chunk, run_generator, simulate
 from linerr.nav.simulate import prepare_draw
 from linerr.nav.truth import truth_samples
 from linerr.sensors import load_sensor_set
@@ -63,7 +63,7 @@ def test_a_chunk_with_shared_samples_is_the_simulator_run_by_run(trajectory: Any
     chunk = run_chunk(job, 4, 41)
     assert chunk.runs is not None
     for j in (0, 15, 16, 31, 32, 36):
-        rng = np.random.default_rng(run_seed(9, 4 + j))
+        rng = run_generator(9, 4 + j)
         draw, _ = prepare_draw(sset, mode="random", rng=rng)
         one = simulate(trajectory, sset, draw, rng=rng)
         for k, name in enumerate(OUTPUT_NAMES):

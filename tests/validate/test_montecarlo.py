@@ -359,13 +359,13 @@ def test_paired_monte_carlo_bad_inputs():
 
 def test_constant_draws_replay_the_engine():
     """The replayed draws are the values the Monte Carlo engine used (same generator)."""
-    from linerr.nav import run_seed
+    from linerr.nav import run_generator
     from linerr.sensors import load_sensor_set, make_draw
     from linerr.validate.montecarlo import constant_draws
 
     ss = load_sensor_set("thesis-laser")
     W = constant_draws(ss, ["gyro.bias.x", "accel.bias.y"], 2, 3)
-    d = make_draw(ss, mode="random", rng=np.random.default_rng(run_seed(2, 1)))
+    d = make_draw(ss, mode="random", rng=run_generator(2, 1))
     assert W[1].tolist() == [d.value("gyro.bias.x"), d.value("accel.bias.y")]
 
 
