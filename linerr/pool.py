@@ -25,7 +25,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["pool_map"]
+__all__ = ["pool_map", "pool_start_method"]
 
 _SHARED: dict[str, Any] = {}
 
@@ -53,6 +53,12 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
             proc.kill()
 
 
+def pool_start_method() -> str:
+    """How :func:`pool_map` starts its workers: ``"fork"`` where the platform has it (the
+    workers inherit the parent's memory, shared mappings included), else ``"spawn"``."""
+    return "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+
+
 def pool_map(
     fn: Callable[[Any, Any], Any], shared: Any, tasks: Sequence[Any], workers: int
 ) -> Iterator[tuple[int, Any]]:
@@ -78,8 +84,7 @@ def pool_map(
     """
     if not tasks:
         return
-    methods = mp.get_all_start_methods()
-    ctx = mp.get_context("fork" if "fork" in methods else "spawn")
+    ctx = mp.get_context(pool_start_method())
     n_workers = min(workers, len(tasks))
     pool = ProcessPoolExecutor(
         max_workers=n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)

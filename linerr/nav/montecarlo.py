@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import mmap
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
@@ -43,7 +44,7 @@ from linerr.nav.simulate import (
     simulate,
 )
 from linerr.nav.truth import TruthSamples, truth_samples
-from linerr.pool import pool_map
+from linerr.pool import pool_map, pool_start_method
 from linerr.vertical import VerticalChannel
 
 __all__ = [
@@ -349,6 +350,17 @@ def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples, out: FloatArray)
         out[k] = res.errors[name]
 
 
+def _run_into(job: MonteCarloJob, i0: int, i1: int, out: FloatArray) -> None:
+    """Run the runs ``[i0, i1)`` of a job into ``out[:, j, :]`` (``out`` (n_outputs, i1 - i0,
+    n_time), any strides), with the truth sampled once for them."""
+    spn, npo, _ = loop_steps(
+        job.trajectory.sensor_rate, job.algorithm, job.nav_rate, job.output_rate
+    )
+    truth = truth_samples(job.trajectory, spn, npo)  # the same for every run of the job
+    for j, i in enumerate(range(i0, i1)):
+        _one_run(job, i, truth, out[:, j, :])
+
+
 def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -> MonteCarloChunk:
     """Run the runs ``[i0, i1)`` of a job and reduce them.
 
@@ -378,12 +390,7 @@ def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -
             f"run_chunk range [{i0!r}, {i1!r}) is not allowed; it needs integers 0 <= i0 < i1"
         )
     data = np.empty((int(i1) - int(i0), len(OUTPUT_NAMES), job.n_instants))
-    spn, npo, _ = loop_steps(
-        job.trajectory.sensor_rate, job.algorithm, job.nav_rate, job.output_rate
-    )
-    truth = truth_samples(job.trajectory, spn, npo)  # the same for every run of the job
-    for j, i in enumerate(range(int(i0), int(i1))):
-        _one_run(job, i, truth, data[j])
+    _run_into(job, int(i0), int(i1), data.transpose(1, 0, 2))
     mean = data.mean(axis=0)
     m2 = ((data - mean) ** 2).sum(axis=0)
     return MonteCarloChunk(
@@ -392,7 +399,16 @@ def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -
 
 
 # ------------------------------------------------------------------------------- local pool
-def _pool_chunk(job: MonteCarloJob, task: tuple[int, int]) -> MonteCarloChunk:  # in a worker
+_HISTORIES: dict[str, FloatArray] = {}  # a pool's shared history block, inherited by its workers
+
+
+def _pool_chunk(job: MonteCarloJob, task: tuple[int, int]) -> tuple[int, int]:  # in a worker
+    i0, i1 = task
+    _run_into(job, i0, i1, _HISTORIES["block"][:, i0:i1, :])
+    return i0, i1
+
+
+def _chunk_with_runs(job: MonteCarloJob, task: tuple[int, int]) -> MonteCarloChunk:  # worker
     return run_chunk(job, task[0], task[1])
 
 
@@ -400,19 +416,39 @@ def _chunks(n_runs: int, chunk_size: int) -> list[tuple[int, int]]:
     return [(i, min(i + chunk_size, n_runs)) for i in range(0, n_runs, chunk_size)]
 
 
+def _history_block(n_runs: int, n_time: int, shared: bool) -> FloatArray:
+    """The (n_outputs, n_runs, n_time) array the runs are written into: with ``shared``, in an
+    anonymous shared mapping that forked workers write into directly (the histories never go
+    through a pipe: 190 MB for 1,000 thesis runs)."""
+    shape = (len(OUTPUT_NAMES), n_runs, n_time)
+    if not shared:
+        return np.empty(shape)
+    nbytes = max(8 * math.prod(shape), 1)
+    return np.frombuffer(mmap.mmap(-1, nbytes), dtype=np.float64, count=math.prod(shape)).reshape(
+        shape
+    )
+
+
 def _run_local(
     job: MonteCarloJob,
     ranges: list[tuple[int, int]],
     workers: int,
-    collect: Callable[[MonteCarloChunk], None],
+    block: FloatArray,
+    collect: Callable[[int, int], None],
 ) -> None:
-    """Run the chunks in this process (``workers == 1``) or on a process pool."""
+    """Run the chunks into ``block`` in this process (``workers == 1``) or on a process pool
+    (``block`` then shared with the workers: :func:`_history_block`)."""
     if workers == 1:
         for i0, i1 in ranges:
-            collect(run_chunk(job, i0, i1))
+            _run_into(job, i0, i1, block[:, i0:i1, :])
+            collect(i0, i1)
         return
-    for _, chunk in pool_map(_pool_chunk, job, ranges, workers):
-        collect(chunk)
+    _HISTORIES["block"] = block  # before the pool forks its workers
+    try:
+        for _, (i0, i1) in pool_map(_pool_chunk, job, ranges, workers):
+            collect(i0, i1)
+    finally:
+        _HISTORIES.clear()
 
 
 def monte_carlo(
@@ -455,7 +491,8 @@ def monte_carlo(
     alignment : linerr.alignment.Alignment, optional
         As in :func:`make_job`.
     chunk_size : int, optional
-        Runs per task (default: about 8 tasks per worker).
+        Runs per task (default: about 32 tasks per worker, so the workers finish within a
+        small chunk of each other; a task costs about 1 ms beside its runs).
 
     Returns
     -------
@@ -490,23 +527,32 @@ def monte_carlo(
     )
     w = min(workers, n_runs)
     if chunk_size is None:
-        chunk_size = max(1, math.ceil(n_runs / (8 * w)))
+        chunk_size = max(1, math.ceil(n_runs / (32 * w)))
     chunk_size = _check_int("chunk_size", chunk_size, 1)
 
-    # one contiguous (n_runs, n_time) array per output, handed to the result without a copy
-    histories = {name: np.empty((n_runs, job.n_instants)) for name in OUTPUT_NAMES}
+    # pool workers write their runs straight into one shared block (fork); elsewhere the chunks
+    # come back by pipe
+    shared = w > 1 and pool_start_method() == "fork"
+    block = _history_block(n_runs, job.n_instants, shared)
     done = 0
 
-    def collect(chunk: MonteCarloChunk) -> None:
+    def collect(i0: int, i1: int) -> None:
         nonlocal done
-        assert chunk.runs is not None
-        for k, name in enumerate(OUTPUT_NAMES):
-            histories[name][chunk.i0 : chunk.i1] = chunk.runs[:, k, :]
-        done += chunk.count
+        done += i1 - i0
         if progress is not None:
             progress(done, n_runs)
 
-    _run_local(job, _chunks(n_runs, chunk_size), w, collect)
+    if shared or w == 1:
+        _run_local(job, _chunks(n_runs, chunk_size), w, block, collect)
+    else:
+        for _, chunk in pool_map(_chunk_with_runs, job, _chunks(n_runs, chunk_size), w):
+            assert chunk.runs is not None
+            block[:, chunk.i0 : chunk.i1, :] = chunk.runs.transpose(1, 0, 2)
+            collect(chunk.i0, chunk.i1)
+    # one contiguous (n_runs, n_time) array per output that owns its memory, handed to the
+    # result without a further copy (the shared block is released here)
+    histories = {name: np.array(block[k]) for k, name in enumerate(OUTPUT_NAMES)}
+    del block
     for h in histories.values():
         h.flags.writeable = False
     time_s = np.arange(job.n_instants) / float(output_rate)

@@ -50,6 +50,24 @@ def test_chunks_reassemble_the_monte_carlo_bit_for_bit(trajectory: Any) -> None:
     assert run_chunk(job, 3, 7, keep_runs=False).runs is None
 
 
+def test_shared_and_piped_histories_are_the_same(
+    trajectory: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With fork the pool's workers write their runs into one shared block; without it (spawn
+    platforms) the chunks come back by pipe. Both give the same histories, bit for bit, as
+    owned read-only arrays."""
+    import linerr.nav.montecarlo as mc_mod
+
+    shared = monte_carlo(trajectory, "thesis-laser", 5, seed=4, workers=2, chunk_size=2)
+    monkeypatch.setattr(mc_mod, "pool_start_method", lambda: "spawn")
+    piped = monte_carlo(trajectory, "thesis-laser", 5, seed=4, workers=2, chunk_size=2)
+    for name in OUTPUT_NAMES:
+        h = shared.histories[name]
+        assert h.base is None
+        assert not h.flags.writeable
+        assert np.array_equal(h, piped.histories[name], equal_nan=True)
+
+
 def test_run_generator_is_sfc64_from_the_run_seed() -> None:
     """A run's generator is numpy's SFC64 seeded with the run's seed sequence (the documented
     stream: the same numbers in every process and backend)."""
