@@ -128,10 +128,10 @@ def test_initial_conditions_reproduce_at_t0():
             assert abs(Y0[i, j] - want) <= atol, (src, out, Y0[i, j])
 
 
-def test_series_matches_expm():
-    rng = np.random.default_rng(3)
-    K = 20
-    F = system_matrices(
+def _random_dynamics(rng: np.random.Generator, K: int) -> np.ndarray:
+    """``F`` of ``K`` random states: latitudes, altitudes to 10 km, wander angles, velocities of
+    250 m/s and specific forces of 30 m/s^2 per axis (one sigma), a 20 s vertical channel."""
+    return system_matrices(
         THESIS_EARTH,
         rng.uniform(-1.2, 1.2, K),
         rng.uniform(0, 1e4, K),
@@ -140,8 +140,12 @@ def test_series_matches_expm():
         rng.normal(0, 30, (K, 3)),
         default_vertical(THESIS_EARTH, 20.0),
     )
+
+
+def test_series_matches_expm():
+    F = _random_dynamics(np.random.default_rng(3), 20)
     Phi, G0, TG1 = _series(F, n_cols=F.shape[1])
-    for k in range(K):
+    for k in range(len(F)):
         ref = expm(F[k])
         assert_allclose(Phi[k], ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
     # G0 m0 + G1 m1 is exact for a constant input: = int_0^T exp(F s) ds u
@@ -162,17 +166,7 @@ def test_series_equals_the_dense_powers():
     mission's 1,800 steps), on a model with the sparsity of the real one."""
     from linerr.errormodel.model import _SERIES_ORDER, _series_weights
 
-    rng = np.random.default_rng(8)
-    K = 30
-    F = system_matrices(
-        THESIS_EARTH,
-        rng.uniform(-1.2, 1.2, K),
-        rng.uniform(0, 1e4, K),
-        rng.uniform(-3, 3, K),
-        rng.normal(0, 250, (K, 3)),
-        rng.normal(0, 30, (K, 3)),
-        default_vertical(THESIS_EARTH, 20.0),
-    )
+    F = _random_dynamics(np.random.default_rng(8), 30)
     assert 25 <= int(np.count_nonzero(F[0])) <= 45  # sparse, as the real model
     w_phi, w_g0, w_g1 = _series_weights(_SERIES_ORDER)
     # the dense form, in the kernel's order of terms: I + A, I and A first, then A^2 .. A^8
