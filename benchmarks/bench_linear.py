@@ -62,6 +62,74 @@ def quantization_covariances_30min() -> object:
     return quantization_covariances(model, *args)  # type: ignore[arg-type]
 
 
+@cache
+def _phases() -> object:
+    """540,000 phase fractions in [0, 1): the thesis budget's 6 quantizers at 50 Hz."""
+    import numpy as np
+
+    return np.random.default_rng(0).random(540_000)
+
+
+@cache
+def _trig_loops() -> tuple[Callable[[object], object], Callable[[object], object]]:
+    """Compiled loops over the phases: the kernel's cos_sin_2pi, and libm's cos and sin of
+    2 pi f (what the kernel would call otherwise)."""
+    import math
+
+    import numpy as np
+    from numba import njit
+
+    from linerr.propagate._quantization_kernel import cos_sin_2pi
+
+    @njit(cache=False)
+    def series(f):  # type: ignore[no-untyped-def]
+        out = np.empty((2, f.size))
+        for i in range(f.size):
+            out[0, i], out[1, i] = cos_sin_2pi(f[i])
+        return out
+
+    @njit(cache=False)
+    def libm(f):  # type: ignore[no-untyped-def]
+        out = np.empty((2, f.size))
+        for i in range(f.size):
+            x = 2.0 * np.pi * f[i]
+            out[0, i] = math.cos(x)
+            out[1, i] = math.sin(x)
+        return out
+
+    return series, libm
+
+
+def quantizer_phases_cos_sin_2pi() -> object:
+    """cos and sin of 540,000 quantizer phases by the kernel's octant reduction and series."""
+    return _trig_loops()[0](_phases())
+
+
+def quantizer_phases_libm() -> object:
+    """The same phases through libm's cos and sin in a compiled loop."""
+    return _trig_loops()[1](_phases())
+
+
+@cache
+def _white_history() -> object:
+    """A white-noise source's state covariance history from the 30-min thesis budget."""
+    return error_budget(_trajectory(None), _sensors()).covariance.white_state[0]
+
+
+def health_check_history_every_step() -> None:
+    """check_covariance of one 1,801-step history, positive semidefiniteness at every step."""
+    from linerr.health import check_covariance
+
+    check_covariance(_white_history(), "P", psd_stride=1)
+
+
+def health_check_history_budget_stride() -> None:
+    """The same with the budget's HISTORY_PSD_STRIDE (every 10th step and the last)."""
+    from linerr.health import HISTORY_PSD_STRIDE, check_covariance
+
+    check_covariance(_white_history(), "P", psd_stride=HISTORY_PSD_STRIDE)
+
+
 def _budget(duration: float | None) -> Callable[[], object]:
     def run() -> object:
         return error_budget(_trajectory(duration), _sensors())
@@ -73,4 +141,8 @@ BENCHMARKS: dict[str, Callable[[], object]] = {
     "budget_30min": _budget(None),
     "budget_84min": _budget(5040.0),
     "quantization_covariances_30min": quantization_covariances_30min,
+    "quantizer_phases_cos_sin_2pi": quantizer_phases_cos_sin_2pi,
+    "quantizer_phases_libm": quantizer_phases_libm,
+    "health_check_history_every_step": health_check_history_every_step,
+    "health_check_history_budget_stride": health_check_history_budget_stride,
 }

@@ -81,12 +81,31 @@ def monte_carlo_1000_thesis() -> None:
 monte_carlo_1000_thesis.repeat = 2  # type: ignore[attr-defined]  # seconds per call
 monte_carlo_1000_thesis.warmup = 1  # type: ignore[attr-defined]
 
+_RUN_NORMALS = (90_000, 6)  # a thesis run's random walks: 3 gyro + 3 accelerometer axes at 50 Hz
+
+
+def normals_of_a_run_sfc64() -> None:
+    """A run's 540,000 standard normals from SFC64 (linerr.nav.run_generator)."""
+    from linerr.nav import run_generator
+
+    run_generator(1, 0).standard_normal(_RUN_NORMALS)
+
+
+def normals_of_a_run_pcg64() -> None:
+    """The same normals from numpy's default PCG64, the generator runs used before."""
+    from linerr.nav import run_seed
+
+    np.random.default_rng(run_seed(1, 0)).standard_normal(_RUN_NORMALS)
+
+
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "simulate_30min_thesis": simulate_30min_thesis,
     "simulate_30min_thesis_ideal": simulate_30min_thesis_ideal,
     "simulate_30min_exact_ideal": simulate_30min_exact_ideal,
     "corrupt_30min_all_terms": corrupt_30min_all_terms,
     "monte_carlo_1000_thesis": monte_carlo_1000_thesis,
+    "normals_of_a_run_sfc64": normals_of_a_run_sfc64,
+    "normals_of_a_run_pcg64": normals_of_a_run_pcg64,
 }
 
 

@@ -215,10 +215,11 @@ def run_generator(seed: int, run: int) -> np.random.Generator:
     """The random generator of run ``run`` of a Monte Carlo with root seed ``seed``.
 
     numpy's SFC64 bit generator (Doty-Humphrey's Small Fast Chaotic generator, 256-bit state)
-    seeded with :func:`run_seed`. A run draws 540,000 standard normals (the random walks at
-    50 Hz for 30 min), which numpy's ziggurat takes from SFC64 in 2.3 ms here and from the
-    default PCG64 in 3.0 ms: 4 % of a run. Both pass the standard statistical batteries;
-    every run's stream is independent of the others through the seed sequence.
+    seeded with :func:`run_seed`. A thesis run draws 540,000 standard normals (the random walks
+    at 50 Hz for 30 min), which numpy's ziggurat takes from SFC64 in 4.8 ms here and from the
+    default PCG64 in 6.1 ms (``benchmarks/bench_nav.py``: ``normals_of_a_run_*``). Both pass
+    the standard statistical batteries; every run's stream is independent of the others
+    through the seed sequence.
 
     Parameters
     ----------

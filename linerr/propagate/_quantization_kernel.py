@@ -38,10 +38,10 @@ def cos_sin_2pi(f: float) -> tuple[float, float]:
 
     ``f`` is reduced exactly to ``r = f - q / 4`` with ``|r| <= 1/8`` (Sterbenz), so the only
     rounding before the series is ``x = 2 pi r`` with ``|x| <= pi / 4``, where the Taylor series
-    to ``x^17`` (sine) and ``x^16`` (cosine) is below 5e-17 of its remainder; the quadrant
+    to ``x^17`` (sine) and ``x^16`` (cosine) leaves a remainder below 5e-17; the quadrant
     ``q mod 4`` swaps and signs the pair without a branch, so a loop of these vectorizes. Taking
     ``cos(2 pi f)`` from the library instead rounds ``2 pi f`` (up to 7e-16 at ``f`` near 1)
-    and is 7 times slower here.
+    and is 6 times slower here (``benchmarks/bench_linear.py``: ``quantizer_phases_*``).
     """
     q = math.floor(4.0 * f + 0.5)
     x = 2.0 * math.pi * (f - 0.25 * q)

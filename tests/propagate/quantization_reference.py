@@ -2,10 +2,10 @@
 :func:`linerr.propagate._quantization_kernel.mode_covariances` is tested against.
 
 It is the composition the library used before the kernel: every mode's per-sample increments
-as rows (``cos(2 pi n s_k) - cos(2 pi n s_{k-1})``, then the sines), their input moments and
-responses through :func:`linerr.propagate._kernels.input_moments` and
-:func:`~linerr.propagate._kernels.propagate_responses`, and the weighted sums of the responses'
-outer products by matrix products.
+as rows (``cos(2 pi n s_k) - cos(2 pi n s_{k-1})``, then the sines), their responses as sensor
+inputs (``linerr.propagate.quantization._responses``: the generic input moments and response
+propagation, which the deterministic quantizer response still uses), and the weighted sums of
+the responses' outer products by matrix products.
 """
 
 from __future__ import annotations
@@ -16,8 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from linerr.propagate._kernels import input_moments, propagate_responses, readonly_contiguous
-from linerr.propagate.quantization import tail_fraction
+from linerr.propagate.quantization import _responses, tail_fraction
 
 FloatArray = NDArray[np.float64]
 
@@ -57,25 +56,9 @@ def mode_covariances(
     per = 2 * n_modes
     n_src = len(sensors)
     rows = mode_rows(pulses, model.n_samples, n_modes)
-    R = rows.shape[0]
-    K = model.n_steps
-    m0 = np.zeros((K, 6, R))
-    m1 = np.zeros((K, 6, R))
-    input_moments(
-        model.Mg,
-        model.Ma,
-        model.dv_c,
-        model.f_mean_c,
-        readonly_contiguous(rows),
-        readonly_contiguous(np.repeat(np.asarray(axes), per), np.intp),
-        np.array([s == "gyro" for s in sensors for _ in range(per)], dtype=np.bool_),
-        np.arange(R, dtype=np.intp),
-        model.samples_per_step,
-        1.0 / model.sensor_rate,
-        m0,
-        m1,
+    X, Y = _responses(
+        model, [s for s in sensors for _ in range(per)], np.repeat(np.asarray(axes), per), rows, X0
     )
-    X, Y = propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
     n = np.arange(1, n_modes + 1, dtype=float)
     q = np.tile(1.0 / (2.0 * np.pi**2 * n**2), 2) / (1.0 - tail_fraction(n_modes))
     out = []
