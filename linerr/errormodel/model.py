@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel
 from linerr.earth import EarthModel
-from linerr.errormodel._kernels import sample_frames, series_matrices
 from linerr.errormodel.layout import EULER_PITCH_LIMIT, INIT_SOURCES, LINEAR_OUTPUTS, N_STATES
 from linerr.errors import LinerrError
 from linerr.profile.trajectory import TrajectoryLike
@@ -337,7 +337,9 @@ def _series(A: FloatArray, n_cols: int = 6) -> tuple[FloatArray, FloatArray, Flo
     """
     n = A.shape[-1]
     w_phi, w_g0, w_g1 = _series_weights(_SERIES_ORDER)
-    return series_matrices(np.ascontiguousarray(A, dtype=float), w_phi, w_g0, w_g1, min(n, n_cols))
+    return kernel("series_matrices")(
+        np.ascontiguousarray(A, dtype=float), w_phi, w_g0, w_g1, min(n, n_cols)
+    )
 
 
 @dataclass(frozen=True)
@@ -477,7 +479,7 @@ def build_error_model(
     T = m * dt
     quat = np.ascontiguousarray(trajectory.quat_nb[: n + 1], dtype=float)
     wander = np.ascontiguousarray(trajectory.wander[: n + 1], dtype=float)
-    Mg, Ma, dvc = sample_frames(quat, wander, dtheta[:n], dv[:n])
+    Mg, Ma, dvc = kernel("sample_frames")(quat, wander, dtheta[:n], dv[:n])
 
     lat = np.asarray(trajectory.lat, dtype=float)
     alt = np.asarray(trajectory.alt, dtype=float)

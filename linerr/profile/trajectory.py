@@ -349,7 +349,7 @@ class TruthModel:
         f_b : ndarray, shape (n, 3)
             Specific force in body axes, m/s^2.
         """
-        from linerr.profile._kernels import truth_rates
+        from linerr.profile._truth_calls import truth_rates
 
         return truth_rates(_kernel_times(t), *self._packed)
 
@@ -370,7 +370,7 @@ class TruthModel:
             ``lat``, ``lon``, ``alt``, ``wander`` (n,); ``vel_n``, ``euler``, ``omega_ib_b``,
             ``f_b`` (n, 3); ``quat_nb`` (n, 4); SI, as on :class:`Trajectory`.
         """
-        from linerr.profile._kernels import truth_samples
+        from linerr.profile._truth_calls import truth_samples
 
         res = truth_samples(_kernel_times(t), *self._packed, self._legendre)
         return {
@@ -481,7 +481,7 @@ class TruthModel:
         delta_v : ndarray, shape (n - 1, 3)
             Accelerometer velocity increments, m/s.
         """
-        from linerr.profile._kernels import truth_increments
+        from linerr.profile._truth_calls import truth_increments
 
         tt = _kernel_times(times)
         brk = self.controls.all_breaks()

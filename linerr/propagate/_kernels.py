@@ -6,8 +6,6 @@ Shapes: ``K`` propagation steps of ``m`` sensor samples, ``S`` sources, 11 state
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -19,25 +17,11 @@ __all__ = [
     "output_step",
     "propagate_covariance",
     "propagate_responses",
-    "readonly_contiguous",
     "state_step",
     "step_vectors",
 ]
 
 Array = NDArray[np.float64]
-
-
-def readonly_contiguous(a: Any, dtype: Any = np.float64) -> NDArray[Any]:
-    """A C-contiguous read-only view of ``a`` for the kernels' input arrays.
-
-    Every caller passes its inputs (per-sample rows, axis indices) in this one type, so numba
-    keeps one compiled specialization per kernel (a read-only and a writable array are two types
-    to it: a second compilation of about 3 s on a fresh cache, and a second cache load on every
-    run).
-    """
-    view = np.ascontiguousarray(a, dtype=dtype).view()
-    view.flags.writeable = False
-    return view
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")

@@ -108,11 +108,11 @@ def lagged_rate(rate: FloatArray, tau: float, interval: float) -> FloatArray:
         m/s. ``-tau`` times it is the lag's reference-altitude error (:mod:`linerr.baro`); the
         recursion is the simulator's (first-order hold), here at the sensor rate.
     """
-    from linerr.propagate._kernels import first_order_hold_lag
+    from linerr._native import kernel
 
     x = np.ascontiguousarray(rate, dtype=float)
     a0, a1, beta = lag_coefficients(float(tau), float(interval))
-    return np.asarray(first_order_hold_lag(x, a0, a1, beta, float(x[0])))
+    return np.asarray(kernel("first_order_hold_lag")(x, a0, a1, beta, float(x[0])))
 
 
 def _phi12(A: FloatArray) -> tuple[FloatArray, FloatArray]:

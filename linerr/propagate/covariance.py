@@ -26,11 +26,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES, OUTPUT_NAMES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
 from linerr.health import HISTORY_PSD_STRIDE, check_covariance
-from linerr.propagate._kernels import covariance_moments, propagate_covariance
 from linerr.propagate.cep import cep_circular_approx, cep_from_covariance
 from linerr.propagate.markov import markov_contributions
 from linerr.propagate.quantization import quantization_covariance_arrays
@@ -363,8 +363,8 @@ def propagate_covariance_budget(
         Q0 = np.zeros((K, 3, 3))
         Q1 = np.zeros((K, 3, 3))
         Q2 = np.zeros((K, 3, 3))
-        covariance_moments(model.Mg if gyro else model.Ma, var, m, dt, Q0, Q1, Q2)
-        P, var_out, cross_out = propagate_covariance(
+        kernel("covariance_moments")(model.Mg if gyro else model.Ma, var, m, dt, Q0, Q1, Q2)
+        P, var_out, cross_out = kernel("propagate_covariance")(
             model.Phi, model.F, model.H, Q0, Q1, Q2, 0 if gyro else 3, _N, _E
         )
         check_covariance(

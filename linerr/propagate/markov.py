@@ -46,14 +46,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from linerr._native import kernel, readonly_contiguous
 from linerr.errormodel.layout import LINEAR_OUTPUTS, N_STATES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
 from linerr.health import HISTORY_PSD_STRIDE, check_covariance
-from linerr.propagate._kernels import input_moments, readonly_contiguous
 
 __all__ = [
     "MarkovContribution",
@@ -289,7 +288,7 @@ def _gammas(model: ErrorModel, sources: list[_Source]) -> tuple[FloatArray, Floa
             per_unit[r] = sources[i].per_unit[:n] * w.reshape(n)
         m0 = np.zeros((K, 6, len(rows)))
         m1 = np.zeros((K, 6, len(rows)))
-        input_moments(
+        kernel("input_moments")(
             model.Mg,
             model.Ma if frame is None else np.ascontiguousarray(frame),
             model.dv_c,
@@ -306,74 +305,6 @@ def _gammas(model: ErrorModel, sources: list[_Source]) -> tuple[FloatArray, Floa
         g = np.einsum("kij,kjs->ski", model.G0, m0) + np.einsum("kij,kjs->ski", model.G1, m1)
         gam[rows] = g
     return gam, w_sum
-
-
-@njit(cache=True, nogil=True)
-def _augmented(
-    Phi: FloatArray,
-    gam: FloatArray,
-    g: FloatArray,
-    beta: FloatArray,
-    Q_bb: FloatArray,
-    Q_yb: FloatArray,
-    Q_yy: FloatArray,
-) -> tuple[FloatArray, FloatArray]:  # pragma: no cover - compiled
-    """``P_{k+1} = A_k P_k A_k^T + Q_k`` of ``[x; b]`` from ``P_0 = 0``: the part of the
-    covariance driven by the process noise after t = 0, the error-state block (K+1, n, n) and
-    the shaping-state variance (K+1,)."""
-    K, n = Phi.shape[0], Phi.shape[1]
-    P = np.zeros((K + 1, n, n))
-    Pb = np.zeros(K + 1)
-    Pxb = np.zeros(n)
-    T = np.zeros((n, n))
-    u = np.zeros(n)
-    for k in range(K):
-        pb = Pb[k]
-        for i in range(n):
-            acc = 0.0
-            for q in range(n):
-                acc += Phi[k, i, q] * Pxb[q]
-            u[i] = acc  # Phi Pxb
-            for j in range(n):
-                acc = 0.0
-                for q in range(n):
-                    acc += Phi[k, i, q] * P[k, q, j]
-                T[i, j] = acc
-        for i in range(n):
-            for j in range(i, n):
-                acc = 0.0
-                for q in range(n):
-                    acc += T[i, q] * Phi[k, j, q]
-                acc += u[i] * gam[k, j] + gam[k, i] * u[j]
-                acc += pb * gam[k, i] * gam[k, j] + Q_yy[k] * g[k, i] * g[k, j]
-                P[k + 1, i, j] = acc
-                P[k + 1, j, i] = acc
-        for i in range(n):
-            Pxb[i] = beta[k] * (u[i] + gam[k, i] * pb) + Q_yb[k] * g[k, i]
-        Pb[k + 1] = beta[k] * beta[k] * pb + Q_bb[k]
-    return P, Pb
-
-
-@njit(cache=True, nogil=True)
-def _free(
-    Phi: FloatArray, gam: FloatArray, beta: FloatArray, r0: FloatArray, driven: bool
-) -> FloatArray:  # pragma: no cover - compiled
-    """Error state (K+1, n) from ``x_0 = r0`` per unit of a variable: driven by the process's
-    conditional mean ``E[b_k | b_0] = b_0 prod beta`` (``driven``, per unit ``b_0``) or free."""
-    K, n = Phi.shape[0], Phi.shape[1]
-    r = np.zeros((K + 1, n))
-    r[0] = r0
-    rho = 1.0
-    for k in range(K):
-        for i in range(n):
-            acc = 0.0
-            for q in range(n):
-                acc += Phi[k, i, q] * r[k, q]
-            if driven:
-                acc += gam[k, i] * rho
-            r[k + 1, i] = acc
-        rho *= beta[k]
-    return r
 
 
 def _propagate(
@@ -394,11 +325,11 @@ def _propagate(
     x0 = np.ascontiguousarray(start.per_unit, dtype=float)
     alpha = start.covariance / s2 if s2 > 0.0 else 0.0
     var_e = max(start.variance - alpha * start.covariance, 0.0)
-    P, Pb = _augmented(Phi, gam_c, np.ascontiguousarray(g), beta, Q_bb, Q_yb, Q_yy)
-    r = _free(Phi, gam_c, beta, alpha * x0, True)
+    P, Pb = kernel("markov_augmented")(Phi, gam_c, np.ascontiguousarray(g), beta, Q_bb, Q_yb, Q_yy)
+    r = kernel("markov_free")(Phi, gam_c, beta, alpha * x0, True)
     P += s2 * r[:, :, None] * r[:, None, :]
     if var_e > 0.0:
-        f = _free(Phi, gam_c, beta, x0, False)
+        f = kernel("markov_free")(Phi, gam_c, beta, x0, False)
         P += var_e * f[:, :, None] * f[:, None, :]
     rho = np.concatenate(([1.0], np.cumprod(beta)))
     Pb = Pb + s2 * rho**2

@@ -55,17 +55,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel, readonly_contiguous
 from linerr.errormodel.layout import N_STATES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
-from linerr.propagate._kernels import (
-    covariance_moments,
-    input_moments,
-    propagate_covariance,
-    propagate_responses,
-    readonly_contiguous,
-)
-from linerr.propagate._quantization_kernel import mode_covariances
 
 __all__ = [
     "OFFSET_VARIANCE",
@@ -121,7 +114,7 @@ def quantization_offset(
         X0[r0 : r0 + 3, j] = sign * model.C_c_b[0, :, int(axis)]
     K = model.n_steps
     zeros = np.zeros((K, model.G0.shape[2], n))
-    return propagate_responses(model.Phi, model.G0, model.G1, model.H, zeros, zeros, X0)
+    return kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, zeros, zeros, X0)
 
 
 def _approximate(
@@ -139,9 +132,11 @@ def _approximate(
     Q0 = np.zeros((K, 3, 3))
     Q1 = np.zeros((K, 3, 3))
     Q2 = np.zeros((K, 3, 3))
-    covariance_moments(dM, var, model.samples_per_step, 1.0 / model.sensor_rate, Q0, Q1, Q2)
+    kernel("covariance_moments")(
+        dM, var, model.samples_per_step, 1.0 / model.sensor_rate, Q0, Q1, Q2
+    )
     r0 = 0 if gyro else 3
-    P, v, c = propagate_covariance(model.Phi, model.F, model.H, Q0, Q1, Q2, r0, i_n, i_e)
+    P, v, c = kernel("propagate_covariance")(model.Phi, model.F, model.H, Q0, Q1, Q2, r0, i_n, i_e)
     X, Y = quantization_offset(model, [sensor], [axis])
     x, y = X[:, :, 0], Y[:, :, 0]
     col = model.C_c_b[:, :, int(axis)]
@@ -169,7 +164,7 @@ def _responses(
     axes = np.broadcast_to(np.asarray(axis, dtype=np.intp), (R,))
     m0 = np.zeros((K, 6, R))
     m1 = np.zeros((K, 6, R))
-    input_moments(
+    kernel("input_moments")(
         model.Mg,
         model.Ma,
         model.dv_c,
@@ -184,7 +179,7 @@ def _responses(
         m1,
     )
     start = np.zeros((N_STATES, R)) if X0 is None else np.ascontiguousarray(X0, dtype=float)
-    return propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, start)
+    return kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, m0, m1, start)
 
 
 def quantization_response(
@@ -330,7 +325,7 @@ def quantization_covariance_arrays(
     # both limits, an axis that moves many pulses and one that is turned while it stands still)
     q = np.tile(1.0 / (2.0 * np.pi**2 * n**2), 2) / (1.0 - tail_fraction(nm))
     weight = np.array([float(w) ** 2 * q for w in weights])
-    P, var, cross = mode_covariances(
+    P, var, cross = kernel("mode_covariances")(
         model.Mg,
         model.Ma,
         model.dv_c,

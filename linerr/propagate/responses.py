@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel, readonly_contiguous
 from linerr.errormodel.layout import (
     INIT_SOURCES,
     LINEAR_OUTPUTS,
@@ -26,7 +27,6 @@ from linerr.errormodel.layout import (
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
 from linerr.health import check_finite
-from linerr.propagate._kernels import input_moments, propagate_responses, readonly_contiguous
 from linerr.propagate.sources import SourceTable, init_tolerances_array, resolve_weights
 
 __all__ = ["HALVED_SUFFIX", "Responses", "build_source_table", "named_combination", "propagate"]
@@ -367,7 +367,7 @@ def propagate(
             )
         n_c = len(inputs.names)
         col = np.array([names.index(n) for n in inputs.names], dtype=np.intp)
-        input_moments(
+        kernel("input_moments")(
             model.Mg,
             model.Ma,
             model.dv_c,
@@ -387,7 +387,7 @@ def propagate(
         if n not in names:
             raise LinerrError(f"initial_state: {n!r} is not a deterministic source")
         X0[:, names.index(n)] += np.asarray(x0, dtype=float)
-    X, Y = propagate_responses(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
+    X, Y = kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
     if baro is not None and baro.names:
         from linerr.propagate.baro import baro_responses
 

@@ -1,0 +1,205 @@
+"""The ahead-of-time kernels (linerr._aot) against their numba form, and the loader's guards."""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import importlib
+import inspect
+import json
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from linerr import _native
+from linerr.scenario import load_scenario
+from tests.environment import needs
+
+PACKAGE = Path(_native.__file__).parent
+
+
+@pytest.fixture
+def native_mode(monkeypatch: pytest.MonkeyPatch) -> Iterator[Any]:
+    """A function that switches the loader between the compiled module and numba."""
+
+    def use(compiled: bool) -> None:
+        monkeypatch.setenv("LINERR_NATIVE", "1" if compiled else "0")
+        _native._reset()
+
+    yield use
+    monkeypatch.delenv("LINERR_NATIVE", raising=False)
+    _native._reset()
+
+
+def _needs_compiled() -> None:
+    _native._reset()
+    status = _native.status()
+    needs(status["compiled"], f"the ahead-of-time kernels ({status['reason']})")
+
+
+def _arrays(obj: Any, path: str, seen: set[int]) -> Iterator[tuple[str, np.ndarray]]:
+    """Every numpy array reachable through dataclass fields, dicts, lists and tuples."""
+    if id(obj) in seen:
+        return
+    seen.add(id(obj))
+    if isinstance(obj, np.ndarray):
+        yield path, obj
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            yield from _arrays(getattr(obj, f.name), f"{path}.{f.name}", seen)
+    elif isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _arrays(v, f"{path}[{k!r}]", seen)
+    elif isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            yield from _arrays(v, f"{path}[{i}]", seen)
+
+
+def _budget_arrays(scenario: str) -> dict[str, np.ndarray]:
+    sc = load_scenario(scenario)
+    traj = sc.trajectory()
+    budget = sc.budget()
+    out = dict(_arrays(budget, "budget", set()))
+    out.update(_arrays(traj, "trajectory", set()))
+    return out
+
+
+@pytest.mark.parametrize("scenario", ["thesis", "thesis-aligned"])
+def test_budget_is_the_same_bit_for_bit_compiled_and_just_in_time(
+    scenario: str, native_mode: Any
+) -> None:
+    # every kernel on the budget path (error model, inputs, responses, covariance, the
+    # quantizers' modes, the trajectory's truth, the health scans): the whole budget's arrays
+    _needs_compiled()
+    native_mode(True)
+    compiled = _budget_arrays(scenario)
+    native_mode(False)
+    jit = _budget_arrays(scenario)
+    assert compiled.keys() == jit.keys()
+    assert len(compiled) > 20
+    for key, a in compiled.items():
+        b = jit[key]
+        assert a.dtype == b.dtype, key
+        assert a.shape == b.shape, key
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"), key
+
+
+def test_markov_and_baro_kernels_are_the_same_compiled_and_just_in_time(native_mode: Any) -> None:
+    # the kernels the bundled budgets do not reach: on random inputs of their declared types
+    _needs_compiled()
+    rng = np.random.default_rng(7)
+    K, n = 40, 11
+    Phi = np.ascontiguousarray(np.eye(n) + 0.01 * rng.standard_normal((K, n, n)))
+    gam = rng.standard_normal((K, n))
+    g = rng.standard_normal((K, n))
+    beta = rng.uniform(0.5, 1.0, K)
+    Q = [rng.uniform(0.0, 1.0, K) for _ in range(3)]
+    x = rng.standard_normal(300)
+    calls = {
+        "markov_augmented": (Phi, gam, g, beta, *Q),
+        "markov_free": (Phi, gam, beta, rng.standard_normal(n), True),
+        "first_order_hold_lag": (x, 0.2, 0.3, 0.5, float(x[0])),
+    }
+    results = {}
+    for compiled in (True, False):
+        native_mode(compiled)
+        results[compiled] = {name: _native.kernel(name)(*args) for name, args in calls.items()}
+    for name in calls:
+        a, b = results[True][name], results[False][name]
+        a, b = (a if isinstance(a, tuple) else (a,)), (b if isinstance(b, tuple) else (b,))
+        assert len(a) == len(b), name
+        assert all(np.array_equal(u, v) for u, v in zip(a, b, strict=True)), name
+
+
+def test_budget_command_runs_without_numba() -> None:
+    # the point of the compiled module: the command neither imports numba nor compiles
+    _needs_compiled()
+    code = (
+        "import sys, json\n"
+        "from linerr.scenario import load_scenario\n"
+        "load_scenario('thesis').budget()\n"
+        "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('numba', 'llvmlite'))))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert json.loads(out.strip().splitlines()[-1]) == []
+
+
+def test_compiled_kernels_reject_arguments_of_other_types(native_mode: Any) -> None:
+    _needs_compiled()
+    native_mode(True)
+    scan = _native.kernel("scan_dcm")
+    good = np.tile(np.eye(3), (4, 1, 1))
+    assert scan(good, 1e-9)[0] == -1
+    with pytest.raises(TypeError, match=r"scan_dcm: argument 0 must be a C-contiguous float64"):
+        scan(good.astype(np.float32), 1e-9)
+    with pytest.raises(TypeError, match=r"argument 0 .* 3 dimensions"):
+        scan(good[0], 1e-9)
+    with pytest.raises(TypeError, match=r"C-contiguous False"):
+        scan(np.asfortranarray(np.ones((4, 3, 3))), 1e-9)
+    with pytest.raises(TypeError, match=r"takes 2 arguments, got 1"):
+        scan(good)
+
+
+def test_a_build_from_other_sources_or_for_another_cpu_is_not_used(
+    monkeypatch: pytest.MonkeyPatch, native_mode: Any
+) -> None:
+    _needs_compiled()
+    native_mode(True)
+    real = _native.source_digest()
+    monkeypatch.setattr(_native, "source_digest", lambda: real + 1)
+    mod, reason = _native._load_compiled()
+    assert mod is None
+    assert "other kernel sources" in reason
+    monkeypatch.setattr(_native, "source_digest", lambda: real)
+    cpu = _native.cpu_digest()
+    monkeypatch.setattr(_native, "cpu_digest", lambda: cpu + 1)
+    mod, reason = _native._load_compiled()
+    assert mod is None
+    assert "another CPU" in reason
+    monkeypatch.setattr(_native, "cpu_digest", lambda: cpu)
+    assert _native._load_compiled()[0] is not None
+
+
+def test_disabled_or_missing_module_falls_back_to_numba(native_mode: Any) -> None:
+    native_mode(False)
+    assert _native.status() == {"compiled": False, "reason": "disabled by LINERR_NATIVE=0"}
+    fn = _native.kernel("scan_dcm")
+    assert type(fn).__module__.startswith("numba")
+    assert fn is importlib.import_module("linerr._health_kernels").scan_dcm
+
+
+def test_every_kernel_signature_matches_its_function() -> None:
+    for name, spec in _native.KERNELS.items():
+        py_func = getattr(importlib.import_module(spec.module), name).py_func
+        params = inspect.signature(py_func).parameters
+        assert len(params) == len(spec.args), name
+        for token in (*spec.args, *spec.returns):
+            assert token in ("f8", "i8", "b1") or _native._ARRAY.match(token), (name, token)
+
+
+def test_the_digest_covers_every_file_the_kernels_are_built_from() -> None:
+    # the kernel modules, every linerr module they import, and the registry itself
+    modules = {spec.module for spec in _native.KERNELS.values()}
+    files = set()
+    todo = list(modules)
+    while todo:
+        name = todo.pop()
+        rel = Path(*name.split(".")[1:]).with_suffix(".py").as_posix()
+        if rel in files:
+            continue
+        files.add(rel)
+        tree = ast.parse((PACKAGE / rel).read_text())
+        for node in ast.walk(tree):
+            module = node.module if isinstance(node, ast.ImportFrom) else None
+            if module and module.startswith("linerr"):
+                todo.append(module)
+    assert set(_native.SOURCES) == files | {"_native.py"}
+    assert all((PACKAGE / rel).is_file() for rel in _native.SOURCES)
