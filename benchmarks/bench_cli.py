@@ -1,14 +1,18 @@
 """Latency of the cheap commands, as a user meets it: each one a fresh process.
 
 Targets (issue 17 item 1): ``linerr --help`` and ``linerr scenario check`` <= 0.5 s wall,
-``linerr budget`` <= 1.5 s warm and <= 5 s on a fresh numba cache. Every figure here is a whole
+``linerr budget`` <= 1.5 s warm and <= 5 s on a fresh machine. Every figure here is a whole
 subprocess (interpreter start, imports, work, exit). ``cli_baseline_process`` is the baseline
 process beside them: an interpreter that imports numpy and exits, so ``figure - baseline`` is
 what linerr itself adds. The harness (``benchmarks/run.py``) also prints every figure's ratio
 to its in-process baseline.
 
-``cli_budget_fresh_cache`` points ``NUMBA_CACHE_DIR`` at an empty folder for every call, so
-numba compiles every kernel the command needs (a machine where linerr has never run).
+``cli_budget_fresh_cache`` points ``NUMBA_CACHE_DIR`` at an empty folder for every call: the
+first command on a machine where linerr was just installed. The budget's kernels were compiled
+ahead of time by the installation (``linerr._aot``, :mod:`linerr._native`), so nothing is
+compiled. The ``_jit`` rows set ``LINERR_NATIVE=0``: the same command on numba's just-in-time
+kernels, the fallback where the compiled module is missing or stale, warm and with an empty
+cache (every kernel compiled), for the ratio of the two forms in one run.
 
 Run alone, ``python benchmarks/bench_cli.py [--repeat N]`` prints the median wall time of each
 command beside the baseline process, and how much linerr adds to it.
@@ -53,23 +57,31 @@ def _command(args: tuple[str, ...]) -> Callable[[], None]:
     return run
 
 
-def budget_fresh_cache() -> None:
-    """``linerr budget`` with an empty numba cache: every kernel it needs is compiled."""
+def budget_fresh_cache(native: bool = True) -> None:
+    """``linerr budget`` with an empty numba cache (``native=False``: on numba's kernels)."""
     with tempfile.TemporaryDirectory() as tmp:
-        _run(("-m", "linerr.cli", "budget"), env={**os.environ, "NUMBA_CACHE_DIR": tmp})
+        env = {**os.environ, "NUMBA_CACHE_DIR": tmp, "LINERR_NATIVE": "1" if native else "0"}
+        _run(("-m", "linerr.cli", "budget"), env=env)
 
 
-def _budget_fresh() -> None:
-    budget_fresh_cache()
+def budget_jit() -> None:
+    """``linerr budget`` on numba's kernels (``LINERR_NATIVE=0``), numba's cache warm."""
+    _run(("-m", "linerr.cli", "budget"), env={**os.environ, "LINERR_NATIVE": "0"})
 
 
-_budget_fresh.repeat = 1  # type: ignore[attr-defined]  # one fresh compile (~10-60 s)
-_budget_fresh.warmup = 0  # type: ignore[attr-defined]
+def _budget_jit_fresh() -> None:
+    budget_fresh_cache(native=False)
+
+
+_budget_jit_fresh.repeat = 1  # type: ignore[attr-defined]  # one fresh compile (~15-25 s)
+_budget_jit_fresh.warmup = 0  # type: ignore[attr-defined]
 
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "cli_baseline_process": baseline_process,
     **{name: _command(args) for name, args in COMMANDS.items()},
-    "cli_budget_fresh_cache": _budget_fresh,
+    "cli_budget_fresh_cache": budget_fresh_cache,
+    "cli_budget_jit": budget_jit,
+    "cli_budget_jit_fresh_cache": _budget_jit_fresh,
 }
 
 

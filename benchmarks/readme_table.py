@@ -27,8 +27,10 @@ ROWS: tuple[tuple[str, str], ...] = (
     ("cli_baseline_process", 'process baseline: `python -c "import numpy"`'),
     ("cli_help", "`linerr --help`, whole process"),
     ("cli_scenario_check", "`linerr scenario check`, whole process"),
-    ("cli_budget", "`linerr budget`, whole process, numba cache warm"),
-    ("cli_budget_fresh_cache", "`linerr budget`, whole process, empty numba cache"),
+    ("cli_budget", "`linerr budget`, whole process, warm"),
+    ("cli_budget_fresh_cache", "`linerr budget`, whole process, first run after installing"),
+    ("cli_budget_jit", "the same on numba's just-in-time kernels (`LINERR_NATIVE=0`), warm"),
+    ("cli_budget_jit_fresh_cache", "the same, numba's cache empty (every kernel compiled)"),
     ("trajectory_30min_50hz", "trajectory + exact increments, 30 min, 50 Hz"),
     (
         "trajectory_30min_50hz_controls_known",

@@ -93,6 +93,10 @@ _MK = "linerr.propagate._markov_kernels"
 _EK = "linerr.errormodel._kernels"
 _TK = "linerr.profile._kernels"
 _HK = "linerr._health_kernels"
+_NM = "linerr.nav.mechanization"
+_NC = "linerr.nav._compare"
+_SK = "linerr.sensors._kernels"
+_ST = "linerr.structure._kernels"
 
 KERNELS: dict[str, Kernel] = {
     # error model: sample frames and the series of exp(F T)
@@ -130,6 +134,49 @@ KERNELS: dict[str, Kernel] = {
     # health checks
     "scan_covariance": _k(_HK, "(i8, i8, i8, i8, f8, i8) <- (f8[3], f8, f8, i8)"),
     "scan_dcm": _k(_HK, "(i8, i8, f8, i8, f8) <- (f8[3], f8)"),
+    # the nonlinear simulator: sensor models, navigator, comparison with the truth
+    "gyro_kernel": _k(
+        _SK,
+        "(f8[2], f8) <- (f8[2], f8[2], f8, f8[2], f8[1], f8[1], f8[1], f8[1], f8[2], f8[2], "
+        "f8[2], f8[2], f8[2], f8[1], f8[2], f8[1], f8[1], f8[1], f8[2])",
+    ),
+    "accel_kernel": _k(
+        _SK,
+        "(f8[2], f8) <- (f8[2], f8, f8[1], f8[2], f8[1], f8[1], f8[1], f8[1], f8[1], f8[2], "
+        "f8[1], f8[2], f8[1], f8[1], f8[1], f8[2])",
+    ),
+    "markov_ar1": _k(_SK, "(f8[2]) <- (f8[1], f8[2], f8[2])"),
+    "run_navigation": _k(
+        _NM,
+        "(f8[2], f8[2], f8[3], f8[1]) <- (f8[2], f8[2], f8, i8, i8, i8, f8[1], f8[1], f8[2], "
+        "f8, f8[1], f8[1], f8[1])",
+    ),
+    "compare_kernel": _k(
+        _NC,
+        "(f8[2], f8[2], b1) <- (f8[2], f8[2], f8[3], f8[1], f8[1], f8[1], f8[1], f8[2], f8[2], "
+        "f8[2], f8[2], f8[3], f8, f8)",
+    ),
+    # the structural model
+    "modal_sum": _k(
+        _ST,
+        "(f8[2], f8[2], f8[2], f8[2], f8[2]) <- (f8[2], f8[2], f8[2], i8[1], f8[1], i8[1], f8[1])",
+    ),
+    "mode_recursion": _k(
+        _ST,
+        "(none) <- (f8[2], i8[2], f8[2], i8[1], f8[3], f8[2], f8[3], f8[2], f8[2], f8[2], f8[2])",
+    ),
+    "station_increments": _k(
+        _ST,
+        "(none) <- (f8[2], f8[2], f8[2], i8[1], f8[1], i8[1], f8[1], f8[2], f8[2], f8[2], f8[1], "
+        "f8[1], b1, f8[2], f8[2], f8[2], f8[2], f8[2], f8[2], f8[2])",
+    ),
+    "grid_derivative": _k(_ST, "(none) <- (f8[2], f8, f8, f8[2], b1[1])"),
+    "sensed_motion": _k(
+        _ST,
+        "(none) <- (f8[2], f8[2], f8[2], i8[1], f8[1], i8[1], f8[1], f8[2], f8[2], f8[2], f8[1], "
+        "b1, f8[2], f8[2])",
+    ),
+    "interval_rectification": _k(_ST, "(none) <- (f8[2], f8[2], f8[1], f8, f8[2], f8[2], f8[2])"),
 }
 """Every ahead-of-time kernel: name (the same in its module and in ``linerr._aot``), the module
 with its numba form, and its signature."""
@@ -137,15 +184,24 @@ with its numba form, and its signature."""
 SOURCES: tuple[str, ...] = (
     "_health_kernels.py",
     "_native.py",
+    "attitude.py",
     "errormodel/_kernels.py",
+    "errors.py",
+    "health.py",
+    "nav/_compare.py",
+    "nav/mechanization.py",
+    "outputs.py",
     "profile/_kernels.py",
     "profile/_truth_calls.py",
     "propagate/_kernels.py",
     "propagate/_markov_kernels.py",
     "propagate/_quantization_kernel.py",
+    "sensors/_kernels.py",
+    "structure/_kernels.py",
 )
 """Files, relative to the package, whose content the compiled module depends on: the kernel
-modules, what they import from linerr, and this registry (``tests/test_native.py`` checks that
+modules, what they import from linerr (constants such as the health tolerances), and this
+registry (``tests/test_native.py`` checks that
 the list is complete)."""
 
 

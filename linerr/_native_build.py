@@ -26,7 +26,7 @@ from typing import Any
 
 from linerr import _native
 
-__all__ = ["extension", "numba_signature"]
+__all__ = ["KERNEL_FLAGS", "check_flags", "extension", "numba_signature"]
 
 _NUMBA_TYPES = {"f8": "float64", "i8": "int64", "b1": "boolean"}
 
@@ -83,6 +83,29 @@ def _bare_packages(root: Path) -> Iterator[None]:
             if name in names or name.startswith(tuple(n + "." for n in names)):
                 del sys.modules[name]
         sys.modules.update(saved)
+
+
+KERNEL_FLAGS = {"nogil": True, "error_model": "numpy"}
+"""The numba options every kernel of :data:`linerr._native.KERNELS` is declared with: the build
+compiles them all with these (pycc takes one set of flags for a module)."""
+
+
+def check_flags(name: str, options: dict[str, Any]) -> None:
+    """Raise ``ValueError`` unless a kernel's ``@njit`` options are :data:`KERNEL_FLAGS`.
+
+    Parameters
+    ----------
+    name : str
+        The kernel.
+    options : dict
+        Its dispatcher's ``targetoptions``.
+    """
+    for key, value in KERNEL_FLAGS.items():
+        if options.get(key) != value:
+            raise ValueError(
+                f"kernel {name}: @njit({key}={options.get(key)!r}); the ahead-of-time build "
+                f"compiles every kernel with {key}={value!r}, so its numba form must declare it"
+            )
 
 
 def _constant(value: int) -> Any:
@@ -145,6 +168,7 @@ def extension(root: Path | str | None = None) -> Any:
     with _bare_packages(root):
         for name, spec in _native.KERNELS.items():
             dispatcher = getattr(importlib.import_module(spec.module), name)
+            check_flags(name, dispatcher.targetoptions)
             cc.export(name, numba_signature(spec))(dispatcher.py_func)
     cc.export("source_digest", "int64()")(_constant(_native.source_digest()))
     cc.export("cpu_digest", "int64()")(_constant(_native.cpu_digest()))

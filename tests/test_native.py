@@ -9,7 +9,7 @@ import inspect
 import json
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,7 @@ def _needs_compiled() -> None:
 
 
 def _arrays(obj: Any, path: str, seen: set[int]) -> Iterator[tuple[str, np.ndarray]]:
-    """Every numpy array reachable through dataclass fields, dicts, lists and tuples."""
+    """Every numpy array reachable through dataclass fields, mappings, lists and tuples."""
     if id(obj) in seen:
         return
     seen.add(id(obj))
@@ -52,7 +52,7 @@ def _arrays(obj: Any, path: str, seen: set[int]) -> Iterator[tuple[str, np.ndarr
     elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         for f in dataclasses.fields(obj):
             yield from _arrays(getattr(obj, f.name), f"{path}.{f.name}", seen)
-    elif isinstance(obj, dict):
+    elif isinstance(obj, Mapping):
         for k, v in obj.items():
             yield from _arrays(v, f"{path}[{k!r}]", seen)
     elif isinstance(obj, (list, tuple)):
@@ -89,7 +89,57 @@ def test_budget_is_the_same_bit_for_bit_compiled_and_just_in_time(
         assert np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"), key
 
 
-def test_markov_and_baro_kernels_are_the_same_compiled_and_just_in_time(native_mode: Any) -> None:
+def _simulator_arrays() -> dict[str, np.ndarray]:
+    # sensor models with every term and random draws (random walk, Gauss-Markov biases), both
+    # navigation algorithms, the comparison with the truth; the structural model's kernels
+    from linerr.nav import simulate
+    from linerr.sensors import load_sensor_set
+    from linerr.structure import (
+        modal_response,
+        rectification_increments,
+        sensor_increments,
+        sensor_motion,
+    )
+
+    sc = load_scenario("thesis")
+    traj = sc.trajectory()
+    sensors = load_sensor_set("thesis-laser")
+    out: dict[str, np.ndarray] = {}
+    runs = {
+        "thesis_random": simulate(traj, sensors, algorithm="thesis", rng=3, mode="random"),
+        "exact_ideal": simulate(traj, None, algorithm="exact"),
+    }
+    for key, run in runs.items():
+        out.update(_arrays(run, key, set()))
+    response = modal_response(traj)
+    out.update(_arrays(response, "modes", set()))
+    out.update(_arrays(sensor_motion(response, 5.0), "motion", set()))
+    increments = sensor_increments(response, 2.0)
+    out.update(_arrays(increments, "increments", set()))
+    out.update(_arrays(rectification_increments(response, 2.0), "rectification", set()))
+    out.update(_arrays(simulate(traj, structure=increments), "with_modes", set()))
+    return out
+
+
+def test_simulator_and_structure_are_the_same_bit_for_bit_compiled_and_just_in_time(
+    native_mode: Any,
+) -> None:
+    _needs_compiled()
+    native_mode(True)
+    compiled = _simulator_arrays()
+    native_mode(False)
+    jit = _simulator_arrays()
+    assert compiled.keys() == jit.keys()
+    assert len(compiled) > 40
+    for key, a in compiled.items():
+        assert a.dtype == jit[key].dtype, key
+        assert a.shape == jit[key].shape, key
+        assert np.array_equal(a, jit[key], equal_nan=a.dtype.kind in "fc"), key
+
+
+def test_kernels_the_bundled_runs_skip_are_the_same_compiled_and_just_in_time(
+    native_mode: Any,
+) -> None:
     # the kernels the bundled budgets do not reach: on random inputs of their declared types
     _needs_compiled()
     rng = np.random.default_rng(7)
@@ -104,6 +154,11 @@ def test_markov_and_baro_kernels_are_the_same_compiled_and_just_in_time(native_m
         "markov_augmented": (Phi, gam, g, beta, *Q),
         "markov_free": (Phi, gam, beta, rng.standard_normal(n), True),
         "first_order_hold_lag": (x, 0.2, 0.3, 0.5, float(x[0])),
+        "markov_ar1": (
+            rng.uniform(0.0, 1.0, 3),
+            rng.uniform(0.5, 1.0, (50, 3)),
+            rng.standard_normal((50, 3)),
+        ),
     }
     results = {}
     for compiled in (True, False):
@@ -116,13 +171,15 @@ def test_markov_and_baro_kernels_are_the_same_compiled_and_just_in_time(native_m
         assert all(np.array_equal(u, v) for u, v in zip(a, b, strict=True)), name
 
 
-def test_budget_command_runs_without_numba() -> None:
-    # the point of the compiled module: the command neither imports numba nor compiles
+def test_budget_and_simulation_run_without_numba() -> None:
+    # the point of the compiled module: neither the budget nor a nonlinear run imports numba
     _needs_compiled()
     code = (
         "import sys, json\n"
         "from linerr.scenario import load_scenario\n"
-        "load_scenario('thesis').budget()\n"
+        "sc = load_scenario('thesis')\n"
+        "sc.budget()\n"
+        "sc.simulate()\n"
         "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in "
         "('numba', 'llvmlite'))))\n"
     )
@@ -176,10 +233,13 @@ def test_disabled_or_missing_module_falls_back_to_numba(native_mode: Any) -> Non
     assert fn is importlib.import_module("linerr._health_kernels").scan_dcm
 
 
-def test_every_kernel_signature_matches_its_function() -> None:
+def test_every_kernel_signature_and_flags_match_its_numba_form() -> None:
+    from linerr._native_build import check_flags
+
     for name, spec in _native.KERNELS.items():
-        py_func = getattr(importlib.import_module(spec.module), name).py_func
-        params = inspect.signature(py_func).parameters
+        dispatcher = getattr(importlib.import_module(spec.module), name)
+        check_flags(name, dispatcher.targetoptions)  # the build compiles with these flags
+        params = inspect.signature(dispatcher.py_func).parameters
         assert len(params) == len(spec.args), name
         for token in (*spec.args, *spec.returns):
             assert token in ("f8", "i8", "b1") or _native._ARRAY.match(token), (name, token)

@@ -43,7 +43,7 @@ _ATT_N, _ATT_E, _ATT_D = _ROW["att_n"], _ROW["att_e"], _ROW["att_d"]
 _N_ROWS = len(OUTPUT_NAMES)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _wrap_pi(x: float) -> float:
     """``pi - mod(pi - x, 2 pi)`` moved off ``-pi`` (:func:`linerr.frames._wrap`)."""
     out = math.pi - np.mod(math.pi - x, _TWO_PI)
@@ -52,7 +52,7 @@ def _wrap_pi(x: float) -> float:
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _wrap_angle(x: float) -> float:
     """:func:`linerr.attitude.wrap_angle`: unchanged inside ``(-pi, pi]``."""
     if x > -math.pi and x <= math.pi:
@@ -60,7 +60,7 @@ def _wrap_angle(x: float) -> float:
     return _wrap_pi(x)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def compare_kernel(
     q,
     v,

@@ -36,37 +36,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from linerr.earth import EarthModel
-
-__all__ = ["ALGORITHM_CODES", "pack_earth", "run_navigation"]
-
-ALGORITHM_CODES: dict[str, int] = {"thesis": 0, "exact": 1, "thesis-literal": 2}
-
-
-def pack_earth(earth: EarthModel) -> NDArray[np.float64]:
-    """Pack an earth model for the kernels.
-
-    Parameters
-    ----------
-    earth : EarthModel
-
-    Returns
-    -------
-    ndarray, shape (8,)
-        ``[a (m), e2, rate (rad/s), model (0 thesis, 1 somigliana), g0 (m/s^2), g_pole (m/s^2),
-        gm (m^3/s^2), f]``.
-    """
-    model = 0.0 if earth.gravity_model == "thesis" else 1.0
-    return np.array(
-        [earth.a, earth.e2, earth.rate, model, earth.g0, earth.g_pole, earth.gm, earth.f],
-        dtype=np.float64,
-    )
-
+__all__ = ["run_navigation"]
 
 # --------------------------------------------------------------------------- small helpers
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _gravity_nd(lat: float, h: float, ep: NDArray[np.float64]) -> tuple[float, float]:
     """North and down plumb-bob gravity (m/s^2) of the packed earth model."""
     a = ep[0]
@@ -90,7 +65,7 @@ def _gravity_nd(lat: float, h: float, ep: NDArray[np.float64]) -> tuple[float, f
     return 0.0, gamma0 * corr
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _radii(lat: float, ep: NDArray[np.float64]) -> tuple[float, float]:
     """Meridian and prime-vertical radii (m)."""
     s = math.sin(lat)
@@ -98,7 +73,7 @@ def _radii(lat: float, ep: NDArray[np.float64]) -> tuple[float, float]:
     return ep[0] * (1.0 - ep[1]) / (w * w * w), ep[0] / w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qmul(p: NDArray[np.float64], q: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     """Hamilton product ``out = p ⊗ q`` (scalar first); out may not alias p or q."""
     out[0] = p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3]
@@ -107,7 +82,7 @@ def _qmul(p: NDArray[np.float64], q: NDArray[np.float64], out: NDArray[np.float6
     out[3] = p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _dcm(q: NDArray[np.float64], C: NDArray[np.float64]) -> None:
     """DCM of a unit quaternion (``C_a_b`` of ``q_ab``)."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -122,7 +97,7 @@ def _dcm(q: NDArray[np.float64], C: NDArray[np.float64]) -> None:
     C[2, 2] = w * w - x * x - y * y + z * z
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _q3(sx: float, sy: float, sz: float, out: NDArray[np.float64]) -> None:
     """Third-order quaternion of a rotation vector: ``[1 - s^2/8, s (1/2 - s^2/48)]``."""
     s2 = sx * sx + sy * sy + sz * sz
@@ -133,7 +108,7 @@ def _q3(sx: float, sy: float, sz: float, out: NDArray[np.float64]) -> None:
     out[3] = k * sz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qexact(sx: float, sy: float, sz: float, out: NDArray[np.float64]) -> None:
     """Exact quaternion of a rotation vector (series below 1e-4 rad)."""
     s2 = sx * sx + sy * sy + sz * sz
@@ -149,7 +124,7 @@ def _qexact(sx: float, sy: float, sz: float, out: NDArray[np.float64]) -> None:
     out[3] = k * sz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _normalize(q: NDArray[np.float64]) -> None:
     n = 1.0 / math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     q[0] *= n
@@ -158,7 +133,7 @@ def _normalize(q: NDArray[np.float64]) -> None:
     q[3] *= n
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _rotate_C_e_c(C: NDArray[np.float64], tx: float, ty: float, tz: float) -> None:
     """``C <- C exp([theta x])`` (Rodrigues, exact)."""
     t2 = tx * tx + ty * ty + tz * tz
@@ -186,7 +161,7 @@ def _rotate_C_e_c(C: NDArray[np.float64], tx: float, ty: float, tz: float) -> No
         C[i, 2] = c0 * r02 + c1 * r12 + c2 * r22
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _position(C: NDArray[np.float64]) -> tuple[float, float]:
     """Latitude and wander angle (rad) from ``C_e_c`` (App. C, our axes)."""
     lat = math.atan2(-C[2, 2], math.hypot(C[2, 0], C[2, 1]))
@@ -194,7 +169,7 @@ def _position(C: NDArray[np.float64]) -> tuple[float, float]:
     return lat, alpha
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _rates(
     C: NDArray[np.float64],
     vx: float,
@@ -232,7 +207,7 @@ def _rates(
     return ca, sa, r_n, r_e
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _store(
     j: int,
     q: NDArray[np.float64],
@@ -257,14 +232,14 @@ _GL_S = np.array([0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6)])
 _GL_W = np.array([5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]) -> None:
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _rodrigues_apply(
     th: NDArray[np.float64], v: NDArray[np.float64], out: NDArray[np.float64]
 ) -> None:
@@ -288,7 +263,7 @@ def _rodrigues_apply(
     out[2] = v[2] + a * cz + b * ccz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _dcm_t(
     w: float, x: float, y: float, z: float
 ) -> tuple[float, float, float, float, float, float, float, float, float]:
@@ -311,7 +286,7 @@ _INV12 = 1.0 / 12.0
 _NEAR_UNIT = 1e-9  # |x - 1| below which the first-order normalization is exact to rounding
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qmul_q3_raw(
     p0: float, p1: float, p2: float, p3: float, sx: float, sy: float, sz: float
 ) -> tuple[float, float, float, float, float]:
@@ -330,7 +305,7 @@ def _qmul_q3_raw(
     return o0, o1, o2, o3, o0 * o0 + o1 * o1 + o2 * o2 + o3 * o3
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qmul_q3_t(
     p0: float, p1: float, p2: float, p3: float, sx: float, sy: float, sz: float
 ) -> tuple[float, float, float, float]:
@@ -346,14 +321,14 @@ def _qmul_q3_t(
     return o0 * n, o1 * n, o2 * n, o3 * n
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _inverse_square_norm(x: float) -> float:
     """``1 / x`` for a squared quaternion norm ``x``: near unit (``|x - 1| < 1e-9``) the
     first-order ``2 - x``, equal to it to rounding ((x - 1)^2 < 1e-18)."""
     return 2.0 - x if abs(x - 1.0) < _NEAR_UNIT else 1.0 / x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _thesis_high_speed(
     dtheta: NDArray[np.float64],
     dv: NDArray[np.float64],
@@ -428,7 +403,7 @@ def _thesis_high_speed(
 # --------------------------------------------------------------------------- kernel
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def run_navigation(
     dtheta: NDArray[np.float64],
     dv: NDArray[np.float64],

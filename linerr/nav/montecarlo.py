@@ -417,6 +417,23 @@ def _chunks(n_runs: int, chunk_size: int) -> list[tuple[int, int]]:
     return [(i, min(i + chunk_size, n_runs)) for i in range(0, n_runs, chunk_size)]
 
 
+_GUIDED_SHARE = 8  # a guided task takes 1/(8 workers) of the runs still to do,
+_GUIDED_MIN = 2  # and at least 2 runs (a task costs about 1 ms beside its runs)
+
+
+def _guided_chunks(n_runs: int, workers: int) -> list[tuple[int, int]]:
+    """Chunks that shrink as the runs run out (guided scheduling): the first about an eighth of
+    a worker's share (progress shows within about a second), the last two runs, so the workers
+    finish within a couple of runs of each other instead of within a fixed chunk."""
+    out = []
+    i = 0
+    while i < n_runs:
+        size = max(_GUIDED_MIN, math.ceil((n_runs - i) / (_GUIDED_SHARE * workers)))
+        out.append((i, min(i + size, n_runs)))
+        i += size
+    return out
+
+
 def _history_block(n_runs: int, n_time: int, shared: bool) -> FloatArray:
     """The (n_outputs, n_runs, n_time) array the runs are written into: with ``shared``, in an
     anonymous shared mapping that forked workers write into directly (the histories never go
@@ -492,8 +509,9 @@ def monte_carlo(
     alignment : linerr.alignment.Alignment, optional
         As in :func:`make_job`.
     chunk_size : int, optional
-        Runs per task (default: about 32 tasks per worker, so the workers finish within a
-        small chunk of each other; a task costs about 1 ms beside its runs).
+        Runs per task (default: guided, tasks that shrink from an eighth of a worker's share
+        of the runs to 2 runs, so the workers finish within a couple of runs of each other; a
+        task costs about 1 ms beside its runs).
 
     Returns
     -------
@@ -528,8 +546,9 @@ def monte_carlo(
     )
     w = min(workers, n_runs)
     if chunk_size is None:
-        chunk_size = max(1, math.ceil(n_runs / (32 * w)))
-    chunk_size = _check_int("chunk_size", chunk_size, 1)
+        ranges = _guided_chunks(n_runs, w)
+    else:
+        ranges = _chunks(n_runs, _check_int("chunk_size", chunk_size, 1))
 
     # pool workers write their runs straight into one shared block (fork); elsewhere the chunks
     # come back by pipe
@@ -544,18 +563,19 @@ def monte_carlo(
             progress(done, n_runs)
 
     if shared or w == 1:
-        _run_local(job, _chunks(n_runs, chunk_size), w, block, collect)
+        _run_local(job, ranges, w, block, collect)
     else:
-        for _, chunk in pool_map(_chunk_with_runs, job, _chunks(n_runs, chunk_size), w):
+        for _, chunk in pool_map(_chunk_with_runs, job, ranges, w):
             assert chunk.runs is not None
             block[:, chunk.i0 : chunk.i1, :] = chunk.runs.transpose(1, 0, 2)
             collect(chunk.i0, chunk.i1)
-    # one contiguous (n_runs, n_time) array per output that owns its memory, handed to the
-    # result without a further copy (the shared block is released here)
-    histories = {name: np.array(block[k]) for k, name in enumerate(OUTPUT_NAMES)}
-    del block
-    for h in histories.values():
-        h.flags.writeable = False
+    # the block frozen, and one contiguous (n_runs, n_time) view of it per output handed to the
+    # result: no copy (190 MB for 1,000 thesis runs), and no array can write into them
+    frozen: Any = block
+    while isinstance(frozen, np.ndarray):  # the block and the flat array it reshapes
+        frozen.flags.writeable = False
+        frozen = frozen.base
+    histories = {name: block[k] for k, name in enumerate(OUTPUT_NAMES)}
     time_s = np.arange(job.n_instants) / float(output_rate)
     mean = {k: v.mean(axis=0) for k, v in histories.items()}
     if n_runs > 1:

@@ -38,16 +38,21 @@ def _json_list(a: Any) -> Any:
     return out.tolist()
 
 
+def _frozen(a: np.ndarray) -> bool:
+    """``a`` and every array it views are read-only (no array can write into its memory)."""
+    view: Any = a
+    while isinstance(view, np.ndarray):
+        if view.flags.writeable:
+            return False
+        view = view.base
+    return True
+
+
 def _readonly(a: Any) -> FloatArray:
     """A read-only float64 array of ``a``: a copy, unless ``a`` already is a read-only float64
-    array that owns its memory (no other array can write into it; the Monte Carlo hands over
-    its histories, 190 MB for 1,000 thesis runs, this way)."""
-    if (
-        isinstance(a, np.ndarray)
-        and a.dtype == np.float64
-        and a.base is None
-        and not a.flags.writeable
-    ):
+    array whose memory no array can write into (the Monte Carlo hands over its histories,
+    190 MB for 1,000 thesis runs, this way: views of its frozen history block)."""
+    if isinstance(a, np.ndarray) and a.dtype == np.float64 and _frozen(a):
         return a
     arr = np.array(a, dtype=float)
     arr.flags.writeable = False

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel
 from linerr.attitude import (
     dcm_from_euler,
     euler_from_quat,
@@ -34,7 +35,6 @@ from linerr.frames import C_e_c as frames_C_e_c
 from linerr.frames import C_n_c as frames_C_n_c
 from linerr.frames import lat_lon_wander_from_C_e_c
 from linerr.health import check_dcm, check_finite, check_unit_quaternion
-from linerr.nav.mechanization import ALGORITHM_CODES, pack_earth, run_navigation
 from linerr.nav.polesafe import ground_position_error_from_ecef
 from linerr.nav.result import EULER_PITCH_LIMIT, OUTPUT_NAMES, SimulationResult
 from linerr.nav.truth import TruthSamples, cached_truth_samples
@@ -58,6 +58,29 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+ALGORITHM_CODES: dict[str, int] = {"thesis": 0, "exact": 1, "thesis-literal": 2}
+
+
+def pack_earth(earth: EarthModel) -> NDArray[np.float64]:
+    """Pack an earth model for the kernels.
+
+    Parameters
+    ----------
+    earth : EarthModel
+
+    Returns
+    -------
+    ndarray, shape (8,)
+        ``[a (m), e2, rate (rad/s), model (0 thesis, 1 somigliana), g0 (m/s^2), g_pole (m/s^2),
+        gm (m^3/s^2), f]``.
+    """
+    model = 0.0 if earth.gravity_model == "thesis" else 1.0
+    return np.array(
+        [earth.a, earth.e2, earth.rate, model, earth.g0, earth.g_pole, earth.gm, earth.f],
+        dtype=np.float64,
+    )
+
 
 ALGORITHMS: tuple[str, ...] = tuple(ALGORITHM_CODES)
 """Algorithm names accepted by :func:`simulate`."""
@@ -545,7 +568,7 @@ def simulate(
     v0 = C_n_c0.T @ vel0
     C0 = np.ascontiguousarray(frames_C_e_c(lat0, lon0, alpha0), dtype=float)
 
-    q_out, v_out, C_out, h_out = run_navigation(
+    q_out, v_out, C_out, h_out = kernel("run_navigation")(
         dtheta,
         dv,
         dt,
@@ -631,9 +654,7 @@ def navigation_errors(
         orthonormal (:mod:`linerr.health`).
     """
     q_out, v_out, C_out, h_out = states.q_cb, states.v_c, states.C_e_c, states.alt
-    from linerr.nav._compare import compare_kernel  # numba: only where a run is compared
-
-    err, nav_rows, special = compare_kernel(
+    err, nav_rows, special = kernel("compare_kernel")(
         q_out,
         v_out,
         C_out,

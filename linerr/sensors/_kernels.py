@@ -7,7 +7,8 @@ sample, SI rate, added to the constant bias) likewise. ``rem0`` is the quantizer
 remainder per axis (a fraction of a pulse in ``[0, 1)``). Each kernel returns its output
 increments and the sum of the increments it read (``dth`` for the gyros, ``dv`` for the
 accelerometers): finite exactly when every one of them is (or when a sum of huge ones overflows),
-so it is the inputs' finiteness check without a pass of its own.
+so it is the inputs' finiteness check without a pass of its own. :func:`markov_ar1` samples the
+Gauss-Markov processes (:func:`linerr.sensors.markov.markov_samples`).
 """
 
 from __future__ import annotations
@@ -16,9 +17,12 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _lag(x, i, first, b0, b1, beta, x_prev, z_prev):  # pragma: no cover - compiled
     """One sample of the first-order lag of axis ``i`` (steady state at the first sample)."""
     if first:
@@ -30,7 +34,7 @@ def _lag(x, i, first, b0, b1, beta, x_prev, z_prev):  # pragma: no cover - compi
     return z
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _reciprocals(dt, weight):  # pragma: no cover - compiled
     """``1 / dt`` and the inverse pulse weights (0 where an axis is not quantized)."""
     inv_weight = np.zeros(3)
@@ -40,7 +44,7 @@ def _reciprocals(dt, weight):  # pragma: no cover - compiled
     return 1.0 / dt, inv_weight
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def gyro_kernel(
     dth,
     dv,
@@ -121,7 +125,7 @@ def gyro_kernel(
     return out, total
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def accel_kernel(
     dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, rem0, sf, markov
 ):  # pragma: no cover - compiled
@@ -178,3 +182,17 @@ def accel_kernel(
                 v = pulses * weight[i]
             out[k, i] = v * (1.0 + sf[i])
     return out, total
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def markov_ar1(sigma: Array, beta: Array, normals: Array) -> Array:  # pragma: no cover - compiled
+    n, m = normals.shape
+    out = np.empty((n, m))
+    for i in range(m):
+        b = sigma[i] * normals[0, i]
+        out[0, i] = b
+        for k in range(1, n):
+            bk = beta[k - 1, i]
+            b = bk * b + sigma[i] * np.sqrt(max(1.0 - bk * bk, 0.0)) * normals[k, i]
+            out[k, i] = b
+    return out

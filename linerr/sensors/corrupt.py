@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from linerr._native import kernel
 from linerr.errors import LinerrError
 from linerr.sensors.draw import CENTRED_PHASE, Draw
 from linerr.sensors.spec import SensorSet
@@ -271,14 +272,13 @@ def gyro_chain(
     markov: Array | None = None,
 ) -> Array:
     """Gyro output increments (internal)."""
-    from linerr.sensors._kernels import gyro_kernel  # numba: only where increments are made
 
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
     if markov is None:
         markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
-    out, total = gyro_kernel(
+    out, total = kernel("gyro_kernel")(
         dth,
         dv,
         dt,
@@ -311,13 +311,12 @@ def accel_chain(
     markov: Array | None = None,
 ) -> Array:
     """Accelerometer output increments (internal)."""
-    from linerr.sensors._kernels import accel_kernel
 
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
     if markov is None:
         markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
-    out, total = accel_kernel(
+    out, total = kernel("accel_kernel")(
         dv,
         dt,
         c.a_limit,

@@ -17,28 +17,14 @@ no code.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from linerr._native import kernel
 from linerr.errors import LinerrError
 
 __all__ = ["markov_samples"]
 
 Array = NDArray[np.float64]
-
-
-@njit(cache=True, nogil=True)
-def _ar1(sigma: Array, beta: Array, normals: Array) -> Array:  # pragma: no cover - compiled
-    n, m = normals.shape
-    out = np.empty((n, m))
-    for i in range(m):
-        b = sigma[i] * normals[0, i]
-        out[0, i] = b
-        for k in range(1, n):
-            bk = beta[k - 1, i]
-            b = bk * b + sigma[i] * np.sqrt(max(1.0 - bk * bk, 0.0)) * normals[k, i]
-            out[k, i] = b
-    return out
 
 
 def markov_samples(sigma: ArrayLike, beta: ArrayLike, normals: ArrayLike) -> Array:
@@ -77,4 +63,4 @@ def markov_samples(sigma: ArrayLike, beta: ArrayLike, normals: ArrayLike) -> Arr
         raise LinerrError("markov_samples: beta = exp(-d) must lie in [0, 1]")
     if z.shape[0] == 0:
         return np.zeros(z.shape)
-    return np.asarray(_ar1(s, b, z))
+    return np.asarray(kernel("markov_ar1")(s, b, z))

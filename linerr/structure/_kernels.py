@@ -18,7 +18,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def modal_sum(
     eta: FloatArray,
     eta_dot: FloatArray,
@@ -59,7 +59,7 @@ def modal_sum(
     return beta, beta_d, u, u_d, u_dd
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def mode_recursion(
     loads: FloatArray,
     load_index: NDArray[np.intp],
@@ -122,14 +122,14 @@ def mode_recursion(
             x[j, 1] = c[2] * s0 + c[3] * s1 + c[5] * q
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _cr(
     a0: float, a1: float, a2: float, b0: float, b1: float, b2: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _rot_coefficients(v0: float, v1: float, v2: float) -> tuple[float, float]:  # pragma: no cover
     """Rodrigues coefficients ``a = sin(t) / t`` and ``b = (1 - cos t) / t^2`` of the rotation
     vector ``v``, ``t = |v|`` (series below 1e-8 rad)."""
@@ -143,7 +143,7 @@ def _rot_coefficients(v0: float, v1: float, v2: float) -> tuple[float, float]:  
     return a, b
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _rot(
     v0: float, v1: float, v2: float, a: float, b: float, x0: float, x1: float, x2: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -158,7 +158,7 @@ def _rot(
     return x0 + a * c0 + b * d0, x1 + a * c1 + b * d1, x2 + a * c2 + b * d2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _modal_motion(
     k: int,
     eta: FloatArray,
@@ -186,7 +186,7 @@ def _modal_motion(
         mot[12 + iu] += cu * eta_ddot[k, j]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _integrands(
     k: int,
     eta: FloatArray,
@@ -267,7 +267,7 @@ def _integrands(
     out[9], out[10], out[11] = a20, a21, a22
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def station_increments(
     eta: FloatArray,
     eta_dot: FloatArray,
@@ -354,7 +354,7 @@ def station_increments(
             dv2[i, c] = acc[9 + c] if kinematic else 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def grid_derivative(
     y: FloatArray, h: float, tol: float, dy: FloatArray, ok: NDArray[np.bool_]
 ) -> None:  # pragma: no cover - compiled
@@ -403,7 +403,7 @@ def grid_derivative(
         ok[k] = good
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def sensed_motion(
     eta: FloatArray,
     eta_dot: FloatArray,
@@ -468,7 +468,7 @@ def sensed_motion(
             f_s[k, 0], f_s[k, 1], f_s[k, 2] = full0, full1, full2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def interval_rectification(
     w: FloatArray,
     f: FloatArray,

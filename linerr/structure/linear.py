@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel
 from linerr.errors import LinerrError
-from linerr.structure._kernels import interval_rectification
 from linerr.structure.response import (
     ModalResponse,
     SensorIncrements,
@@ -65,7 +65,7 @@ def _algorithm_error(
     # theta and v from the start of each interval (trapezoidal, on its fine nodes), the coning
     # and sculling integrals and the interval's rate integral (Simpson), in one compiled pass
     coning, scul, dth = (np.empty((n, 3)) for _ in range(3))
-    interval_rectification(
+    kernel("interval_rectification")(
         np.ascontiguousarray(w, dtype=float),
         np.ascontiguousarray(f, dtype=float),
         _simpson_weights(m, h),

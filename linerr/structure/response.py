@@ -35,14 +35,8 @@ import control
 import numpy as np
 from numpy.typing import NDArray
 
+from linerr._native import kernel
 from linerr.errors import LinerrError
-from linerr.structure._kernels import (
-    grid_derivative,
-    modal_sum,
-    mode_recursion,
-    sensed_motion,
-    station_increments,
-)
 from linerr.structure.modes import (
     DEFAULT_STRUCTURE,
     ModeSpec,
@@ -190,7 +184,7 @@ def run_mode(mode: ModeSpec, force: FloatArray, h: float) -> FloatArray:
     out = np.empty((3, q.shape[1], 1))
     index = np.zeros((1, 1), dtype=np.intp)
     n_terms = np.ones(1, dtype=np.intp)
-    mode_recursion(q, index, np.ones((1, 1)), n_terms, A, B, C, D, out[0], out[1], out[2])
+    kernel("mode_recursion")(q, index, np.ones((1, 1)), n_terms, A, B, C, D, out[0], out[1], out[2])
     return np.ascontiguousarray(out[:, :, 0].T)
 
 
@@ -225,7 +219,7 @@ def _truth_rates(
     w = np.ascontiguousarray(w)
     alpha = np.empty_like(w)
     ok = np.empty(w.shape[0], dtype=np.bool_)
-    grid_derivative(w, h, _GRID_DIFF_TOL, alpha, ok)
+    kernel("grid_derivative")(w, h, _GRID_DIFF_TOL, alpha, ok)
     bad = np.flatnonzero(~ok)
     if bad.size:
         tb = t[bad]
@@ -294,7 +288,9 @@ def modal_response(
             load_coef[j, i] = c
     A, B, C, D = _sampled_modes(spec.modes, h)
     eta, eta_d, eta_dd = (np.empty((t.shape[0], nm)) for _ in range(3))
-    mode_recursion(stacked, load_index, load_coef, n_terms, A, B, C, D, eta, eta_d, eta_dd)
+    kernel("mode_recursion")(
+        stacked, load_index, load_coef, n_terms, A, B, C, D, eta, eta_d, eta_dd
+    )
     return ModalResponse(
         spec=spec,
         sensor_rate=rate,
@@ -352,7 +348,7 @@ def sensor_motion(
     spec = response.spec
     x = spec.check_station(station)
     rot_axis, rot_coef, disp_axis, disp_coef = _station_coefficients(spec, x)
-    return modal_sum(
+    return kernel("modal_sum")(
         np.ascontiguousarray(response.eta),
         np.ascontiguousarray(response.eta_dot),
         np.ascontiguousarray(response.eta_ddot),
@@ -483,7 +479,7 @@ def sensor_increments(
     n = response.n_samples
     dth1, dv1, dth2, dv2 = (np.empty((n, 3)) for _ in range(4))
     beta_s, u_s, ud_s = (np.empty((n + 1, 3)) for _ in range(3))
-    station_increments(
+    kernel("station_increments")(
         np.ascontiguousarray(response.eta),
         np.ascontiguousarray(response.eta_dot),
         np.ascontiguousarray(response.eta_ddot),
@@ -547,7 +543,7 @@ def sensed_rates(
     rot_axis, rot_coef, disp_axis, disp_coef = _station_coefficients(spec, x)
     r0 = np.array([spec.reference_station - x, 0.0, 0.0]) if lever_arm else np.zeros(3)
     w_s, f_s = (np.empty((response.time.shape[0], 3)) for _ in range(2))
-    sensed_motion(
+    kernel("sensed_motion")(
         np.ascontiguousarray(response.eta),
         np.ascontiguousarray(response.eta_dot),
         np.ascontiguousarray(response.eta_ddot),

@@ -55,7 +55,7 @@ def test_shared_and_piped_histories_are_the_same(
 ) -> None:
     """With fork the pool's workers write their runs into one shared block; without it (spawn
     platforms) the chunks come back by pipe. Both give the same histories, bit for bit, as
-    owned read-only arrays."""
+    read-only arrays that no array can write into."""
     import linerr.nav.montecarlo as mc_mod
 
     shared = monte_carlo(trajectory, "thesis-laser", 5, seed=4, workers=2, chunk_size=2)
@@ -63,8 +63,10 @@ def test_shared_and_piped_histories_are_the_same(
     piped = monte_carlo(trajectory, "thesis-laser", 5, seed=4, workers=2, chunk_size=2)
     for name in OUTPUT_NAMES:
         h = shared.histories[name]
-        assert h.base is None
-        assert not h.flags.writeable
+        base = h
+        while isinstance(base, np.ndarray):
+            assert not base.flags.writeable
+            base = base.base
         assert np.array_equal(h, piped.histories[name], equal_nan=True)
 
 

@@ -102,9 +102,11 @@ def test_simulator_raises_on_a_corrupted_run(monkeypatch: pytest.MonkeyPatch) ->
     """A navigator that returns a non-unit quaternion is caught, naming the quantity and time."""
     import importlib
 
+    from linerr import _native
+
     sim_mod = importlib.import_module("linerr.nav.simulate")
 
-    real = sim_mod.run_navigation
+    real = _native.kernel("run_navigation")  # compiled ahead of time or numba's
 
     def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
         q, v, C, h = real(*args, **kwargs)
@@ -112,7 +114,7 @@ def test_simulator_raises_on_a_corrupted_run(monkeypatch: pytest.MonkeyPatch) ->
         q[3] *= 1.001
         return q, v, C, h
 
-    monkeypatch.setattr(sim_mod, "run_navigation", broken)
+    monkeypatch.setitem(_native._resolved, "run_navigation", broken)
     sc = load_scenario("thesis")
     traj = sc.trajectory(duration=10.0)
     with pytest.raises(NumericalHealthError, match=r"quaternion q_cb at t = 3 s: norm"):
