@@ -44,4 +44,6 @@ class BuildKernels(build_ext):
 
 
 ext = extension(ROOT)
+if ext is None and REQUIRED:
+    raise SystemExit("linerr: LINERR_AOT_REQUIRED=1, but numba's pycc is unavailable")
 setup(ext_modules=[ext] if ext is not None else [], cmdclass={"build_ext": BuildKernels})

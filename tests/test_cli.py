@@ -461,3 +461,25 @@ def test_report_shows_the_other_start_unless_told_not_to(
     code, output = run("report", "--out", out, "--no-second", "--second", "thesis-aligned")
     assert_bad_input(code, output, "--second thesis-aligned and --no-second")
     assert len(seen) == n
+
+
+def test_version_names_the_kernels_form(monkeypatch: pytest.MonkeyPatch) -> None:
+    from linerr import __version__, _native
+
+    code, out = run("--version")
+    assert code == 0
+    status = _native.status()
+    expected = (
+        "compiled ahead of time (linerr._aot)"
+        if status["compiled"]
+        else f"numba, just in time: {status['reason']}"
+    )
+    assert out.splitlines() == [f"linerr, version {__version__}", f"kernels: {expected}"]
+    monkeypatch.setenv("LINERR_NATIVE", "0")
+    _native._reset()
+    try:
+        code, out = run("--version")
+        assert out.splitlines()[1] == "kernels: numba, just in time: disabled by LINERR_NATIVE=0"
+    finally:
+        monkeypatch.delenv("LINERR_NATIVE")
+        _native._reset()

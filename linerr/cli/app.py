@@ -80,8 +80,31 @@ def echo(text: str = "") -> None:
 scenario_argument = click.argument("scenario", required=False, metavar="[SCENARIO]")
 
 
+def _print_version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+    """``--version``: the version and which form of the compiled kernels the commands run."""
+    if not value or ctx.resilient_parsing:
+        return
+    from linerr._native import status
+
+    kernels = status()
+    form = (
+        "compiled ahead of time (linerr._aot)"
+        if kernels["compiled"]
+        else f"numba, just in time: {kernels['reason']}"
+    )
+    click.echo(f"linerr, version {__version__}\nkernels: {form}")
+    ctx.exit()
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="linerr")
+@click.option(
+    "--version",
+    is_flag=True,
+    expose_value=False,
+    is_eager=True,
+    callback=_print_version,
+    help="Show the version and the compiled kernels' form, and exit.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print only errors.")
 @click.option("--debug", is_flag=True, help="Show the Python traceback of a failure.")
 @click.pass_context

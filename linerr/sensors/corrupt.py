@@ -242,7 +242,7 @@ def _markov(
             f"corrupt_increments: {label} bias instability is on; pass an explicit rng "
             f"(numpy.random.Generator)"
         )
-    from linerr.sensors.markov import markov_samples  # numba: only where a draw is made
+    from linerr.sensors.markov import markov_samples
 
     beta = np.exp(-dt / tau)
     return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), rng.standard_normal((n, 3)))
