@@ -26,6 +26,12 @@ REQUIRED = os.environ.get("LINERR_AOT_REQUIRED", "0") == "1"
 class BuildKernels(build_ext):
     """``build_ext`` that compiles the kernels first (pycc) and may go on without them."""
 
+    def get_source_files(self):  # type: ignore[no-untyped-def]
+        # numba's C helpers (absolute paths into the build environment's numba) are inputs of
+        # the build, not files of this project: setuptools refuses absolute paths in the
+        # manifest of a wheel or an sdist
+        return [f for f in super().get_source_files() if not os.path.isabs(f)]
+
     def build_extension(self, ext):  # type: ignore[no-untyped-def]
         start = time.perf_counter()
         try:

@@ -184,6 +184,7 @@ with its numba form, and its signature."""
 SOURCES: tuple[str, ...] = (
     "_health_kernels.py",
     "_native.py",
+    "_native_build.py",
     "attitude.py",
     "errormodel/_kernels.py",
     "errors.py",
@@ -200,8 +201,8 @@ SOURCES: tuple[str, ...] = (
     "structure/_kernels.py",
 )
 """Files, relative to the package, whose content the compiled module depends on: the kernel
-modules, what they import from linerr (constants such as the health tolerances), and this
-registry (``tests/test_native.py`` checks that
+modules, what they import from linerr (constants such as the health tolerances), this
+registry and the build (``tests/test_native.py`` checks that
 the list is complete)."""
 
 

@@ -15,8 +15,12 @@ CPU it runs on before using it.
 
 from __future__ import annotations
 
+import atexit
 import importlib
+import os
+import shutil
 import sys
+import tempfile
 import types
 import warnings
 from collections.abc import Iterator
@@ -137,6 +141,23 @@ class _KernelFlags:
         pycc_compiler.Flags = Flags  # type: ignore[misc]
 
 
+def _fresh_numba_cache() -> None:
+    """Point numba's on-disk cache at an empty folder for this build.
+
+    The kernels' helpers are ``cache=True`` dispatchers: with the source tree's own cache the
+    build would link what an earlier just-in-time run of other code compiled (and a cache
+    written under other module names fails to load), instead of compiling them from the
+    sources the digest names.
+    """
+    folder = tempfile.mkdtemp(prefix="linerr-aot-numba-cache-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    os.environ["NUMBA_CACHE_DIR"] = folder
+    if "numba" in sys.modules:
+        from numba.core import config
+
+        config.reload_config()
+
+
 def extension(root: Path | str | None = None) -> Any:
     """The setuptools extension that compiles every kernel of :data:`linerr._native.KERNELS`.
 
@@ -152,6 +173,7 @@ def extension(root: Path | str | None = None) -> Any:
         the numba kernels.
     """
     root = Path(root) if root is not None else Path(__file__).resolve().parent.parent
+    _fresh_numba_cache()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # pycc's pending-deprecation notice

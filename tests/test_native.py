@@ -246,7 +246,7 @@ def test_every_kernel_signature_and_flags_match_its_numba_form() -> None:
 
 
 def test_the_digest_covers_every_file_the_kernels_are_built_from() -> None:
-    # the kernel modules, every linerr module they import, and the registry itself
+    # the kernel modules, every linerr module they import, the registry and the build
     modules = {spec.module for spec in _native.KERNELS.values()}
     files = set()
     todo = list(modules)
@@ -261,5 +261,5 @@ def test_the_digest_covers_every_file_the_kernels_are_built_from() -> None:
             module = node.module if isinstance(node, ast.ImportFrom) else None
             if module and module.startswith("linerr"):
                 todo.append(module)
-    assert set(_native.SOURCES) == files | {"_native.py"}
+    assert set(_native.SOURCES) == files | {"_native.py", "_native_build.py"}
     assert all((PACKAGE / rel).is_file() for rel in _native.SOURCES)
