@@ -41,6 +41,14 @@ def simulate_30min_thesis() -> None:
     simulate(_trajectory(), _sensor_set(), algorithm="thesis", rng=np.random.default_rng(1))
 
 
+def simulate_30min_thesis_mc_generator() -> None:
+    """The same run with a Monte Carlo run's generator (SFC64, linerr.nav.run_generator), whose
+    normals the compiled kernel draws (linerr.sensors.normals)."""
+    from linerr.nav import run_generator, simulate
+
+    simulate(_trajectory(), _sensor_set(), algorithm="thesis", rng=run_generator(1, 0))
+
+
 def simulate_30min_thesis_ideal() -> None:
     """One 30-min run, thesis algorithm, ideal sensors (navigator alone)."""
     from linerr.nav import simulate
@@ -91,6 +99,14 @@ def normals_of_a_run_sfc64() -> None:
     run_generator(1, 0).standard_normal(_RUN_NORMALS)
 
 
+def normals_of_a_run_kernel() -> None:
+    """The same normals, the same numbers, from linerr's compiled SFC64 kernel."""
+    from linerr.nav import run_generator
+    from linerr.sensors.normals import standard_normals
+
+    standard_normals(run_generator(1, 0), _RUN_NORMALS)
+
+
 def normals_of_a_run_pcg64() -> None:
     """The same normals from numpy's default PCG64, the generator runs used before."""
     from linerr.nav import run_seed
@@ -100,11 +116,13 @@ def normals_of_a_run_pcg64() -> None:
 
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "simulate_30min_thesis": simulate_30min_thesis,
+    "simulate_30min_thesis_mc_generator": simulate_30min_thesis_mc_generator,
     "simulate_30min_thesis_ideal": simulate_30min_thesis_ideal,
     "simulate_30min_exact_ideal": simulate_30min_exact_ideal,
     "corrupt_30min_all_terms": corrupt_30min_all_terms,
     "monte_carlo_1000_thesis": monte_carlo_1000_thesis,
     "normals_of_a_run_sfc64": normals_of_a_run_sfc64,
+    "normals_of_a_run_kernel": normals_of_a_run_kernel,
     "normals_of_a_run_pcg64": normals_of_a_run_pcg64,
 }
 

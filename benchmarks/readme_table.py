@@ -40,6 +40,7 @@ ROWS: tuple[tuple[str, str], ...] = (
     ("quantization_covariances_30min", "the budget's random-start quantizer covariances"),
     ("budget_84min", "full linear budget, 84 min"),
     ("simulate_30min_thesis", "one nonlinear 30-min run, every sensor term"),
+    ("simulate_30min_thesis_mc_generator", "the same with a Monte Carlo run's generator (SFC64)"),
     ("simulate_30min_thesis_ideal", "one nonlinear 30-min run, ideal sensors"),
     ("simulate_30min_exact_ideal", "one 30-min run, `exact` algorithm, ideal sensors"),
     ("monte_carlo_1000_thesis", "Monte Carlo, 1,000 runs of 30 min with histories, 2 processes"),

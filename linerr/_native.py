@@ -49,8 +49,13 @@ __all__ = [
 
 _PACKAGE = Path(__file__).resolve().parent
 
-_ARRAY = re.compile(r"^(f8|i8|b1)\[([1-4])\]$")
-_DTYPES = {"f8": np.dtype(np.float64), "i8": np.dtype(np.int64), "b1": np.dtype(np.bool_)}
+_ARRAY = re.compile(r"^(f8|i8|u8|b1)\[([1-4])\]$")
+_DTYPES = {
+    "f8": np.dtype(np.float64),
+    "i8": np.dtype(np.int64),
+    "u8": np.dtype(np.uint64),
+    "b1": np.dtype(np.bool_),
+}
 _SCALARS: dict[str, Callable[[Any], Any]] = {"f8": float, "i8": int, "b1": bool}
 
 
@@ -66,7 +71,7 @@ class Kernel:
         Result types: none (returns nothing), one, or several (a tuple).
     args : tuple of str
         Argument types: ``f8``, ``i8``, ``b1`` (float64, int64, bool scalars) or ``f8[n]``,
-        ``i8[n]``, ``b1[n]`` (C-contiguous arrays of ``n`` dimensions).
+        ``i8[n]``, ``u8[n]``, ``b1[n]`` (C-contiguous arrays of ``n`` dimensions; u8: uint64).
     """
 
     module: str
@@ -146,6 +151,7 @@ KERNELS: dict[str, Kernel] = {
         "f8[1], f8[2], f8[1], f8[1], f8[1], f8[2])",
     ),
     "markov_ar1": _k(_SK, "(f8[2]) <- (f8[1], f8[2], f8[2])"),
+    "sfc64_normals": _k("linerr.sensors._normal_kernel", "(b1) <- (u8[1], f8[1])"),
     "run_navigation": _k(
         _NM,
         "(f8[2], f8[2], f8[3], f8[1]) <- (f8[2], f8[2], f8, i8, i8, i8, f8[1], f8[1], f8[2], "
@@ -198,6 +204,7 @@ SOURCES: tuple[str, ...] = (
     "propagate/_markov_kernels.py",
     "propagate/_quantization_kernel.py",
     "sensors/_kernels.py",
+    "sensors/_normal_kernel.py",
     "structure/_kernels.py",
 )
 """Files, relative to the package, whose content the compiled module depends on: the kernel

@@ -32,7 +32,7 @@ from linerr import _native
 
 __all__ = ["KERNEL_FLAGS", "check_flags", "extension", "numba_signature"]
 
-_NUMBA_TYPES = {"f8": "float64", "i8": "int64", "b1": "boolean"}
+_NUMBA_TYPES = {"f8": "float64", "i8": "int64", "u8": "uint64", "b1": "boolean"}
 
 
 def _numba_type(token: str) -> str:

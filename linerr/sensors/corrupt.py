@@ -61,6 +61,7 @@ from numpy.typing import ArrayLike, NDArray
 from linerr._native import kernel
 from linerr.errors import LinerrError
 from linerr.sensors.draw import CENTRED_PHASE, Draw
+from linerr.sensors.normals import standard_normals
 from linerr.sensors.spec import SensorSet
 
 __all__ = ["corrupt_increments", "markov_sequences"]
@@ -225,7 +226,7 @@ def _noise(rng: np.random.Generator | None, n: int, density: Array, label: str) 
             f"corrupt_increments: {label} random walk is on; pass an explicit rng "
             f"(numpy.random.Generator)"
         )
-    return rng.standard_normal((n, 3))
+    return standard_normals(rng, (n, 3))
 
 
 _EMPTY = np.zeros((0, 3))
@@ -245,7 +246,7 @@ def _markov(
     from linerr.sensors.markov import markov_samples
 
     beta = np.exp(-dt / tau)
-    return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), rng.standard_normal((n, 3)))
+    return markov_samples(sigma, np.broadcast_to(beta, (n, 3)), standard_normals(rng, (n, 3)))
 
 
 def _given_markov(seq: Array | None, n: int, sigma: Array, label: str) -> Array | None:
