@@ -51,6 +51,15 @@ _S24 = np.uint64(24)
 _S40 = np.uint64(40)
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _step(
+    a: np.uint64, b: np.uint64, c: np.uint64, w: np.uint64
+) -> tuple[np.uint64, np.uint64, np.uint64, np.uint64, np.uint64]:  # pragma: no cover
+    """One SFC64 step: the 64-bit output and the new ``a, b, c, w``."""
+    out = a + b + w
+    return out, b ^ (b >> _S11), c + (c << _S3), ((c << _S24) | (c >> _S40)) + out, w + _ONE
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def sfc64_normals(state: NDArray[np.uint64], out: NDArray[np.float64]) -> bool:  # pragma: no cover
     """Fill ``out`` with standard normals from the SFC64 ``state`` (advanced in place).
@@ -72,11 +81,7 @@ def sfc64_normals(state: NDArray[np.uint64], out: NDArray[np.float64]) -> bool: 
     a, b, c, w = state[0], state[1], state[2], state[3]
     for n in range(out.shape[0]):
         while True:
-            r = a + b + w
-            w += _ONE
-            a = b ^ (b >> _S11)
-            b = c + (c << _S3)
-            c = ((c << _S24) | (c >> _S40)) + r
+            r, a, b, c, w = _step(a, b, c, w)
             idx = np.intp(r & _LOW8)
             r = r >> _S8
             rabs = (r >> _ONE) & _MASK52
@@ -88,27 +93,15 @@ def sfc64_normals(state: NDArray[np.uint64], out: NDArray[np.float64]) -> bool: 
                 break
             if idx == 0:  # the tail beyond r
                 while True:
-                    u1 = a + b + w
-                    w += _ONE
-                    a = b ^ (b >> _S11)
-                    b = c + (c << _S3)
-                    c = ((c << _S24) | (c >> _S40)) + u1
-                    u2 = a + b + w
-                    w += _ONE
-                    a = b ^ (b >> _S11)
-                    b = c + (c << _S3)
-                    c = ((c << _S24) | (c >> _S40)) + u2
+                    u1, a, b, c, w = _step(a, b, c, w)
+                    u2, a, b, c, w = _step(a, b, c, w)
                     xx = -_INV_R * math.log1p(-(float(np.int64(u1 >> _S11)) * _U53))
                     yy = -math.log1p(-(float(np.int64(u2 >> _S11)) * _U53))
                     if yy + yy > xx * xx:
                         out[n] = -(_R + xx) if (rabs >> _S8) & _ONE else _R + xx
                         break
                 break
-            u = a + b + w  # the wedge of layer idx
-            w += _ONE
-            a = b ^ (b >> _S11)
-            b = c + (c << _S3)
-            c = ((c << _S24) | (c >> _S40)) + u
+            u, a, b, c, w = _step(a, b, c, w)  # the wedge of layer idx
             y = (_FI[idx - 1] - _FI[idx]) * (float(np.int64(u >> _S11)) * _U53) + _FI[idx]
             if y < math.exp(-0.5 * x * x):
                 out[n] = x

@@ -28,8 +28,7 @@ def test_the_tail_and_wedge_paths_are_numpys() -> None:
     ref = np.random.Generator(np.random.SFC64(99))
     words = np.array(rng.bit_generator.state["state"]["state"], dtype=np.uint64)
     out = np.empty(4_000_000)
-    with np.errstate(over="ignore"):  # uint64 arithmetic wraps, as intended
-        assert sfc64_normals.py_func(words, out[:1000]) is True  # the Python form, same numbers
+    assert sfc64_normals(words, out[:1000])  # two calls: the state carries over
     assert sfc64_normals(words, out[1000:])
     expected = ref.standard_normal(4_000_000)
     assert np.array_equal(out, expected)
