@@ -137,8 +137,18 @@ def _budget(duration: float | None) -> Callable[[], object]:
     return run
 
 
+def budget_30min_numba() -> object:
+    """The 30-min budget on numba's just-in-time kernels (linerr._native.numba_form): the
+    ahead-of-time module's speed against numba's, in one process."""
+    from linerr._native import numba_form
+
+    with numba_form():
+        return error_budget(_trajectory(None), _sensors())
+
+
 BENCHMARKS: dict[str, Callable[[], object]] = {
     "budget_30min": _budget(None),
+    "budget_30min_numba": budget_30min_numba,
     "budget_84min": _budget(5040.0),
     "quantization_covariances_30min": quantization_covariances_30min,
     "quantizer_phases_cos_sin_2pi": quantizer_phases_cos_sin_2pi,

@@ -41,6 +41,15 @@ def simulate_30min_thesis() -> None:
     simulate(_trajectory(), _sensor_set(), algorithm="thesis", rng=np.random.default_rng(1))
 
 
+def simulate_30min_thesis_numba() -> None:
+    """simulate_30min_thesis on numba's just-in-time kernels (linerr._native.numba_form)."""
+    from linerr._native import numba_form
+    from linerr.nav import simulate
+
+    with numba_form():
+        simulate(_trajectory(), _sensor_set(), algorithm="thesis", rng=np.random.default_rng(1))
+
+
 def simulate_30min_thesis_mc_generator() -> None:
     """The same run with a Monte Carlo run's generator (SFC64, linerr.nav.run_generator), whose
     normals the compiled kernel draws (linerr.sensors.normals)."""
@@ -116,6 +125,7 @@ def normals_of_a_run_pcg64() -> None:
 
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "simulate_30min_thesis": simulate_30min_thesis,
+    "simulate_30min_thesis_numba": simulate_30min_thesis_numba,
     "simulate_30min_thesis_mc_generator": simulate_30min_thesis_mc_generator,
     "simulate_30min_thesis_ideal": simulate_30min_thesis_ideal,
     "simulate_30min_exact_ideal": simulate_30min_exact_ideal,

@@ -28,7 +28,8 @@ import hashlib
 import importlib
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -379,6 +380,23 @@ def kernel(name: str) -> Callable[..., Any]:
             fn = getattr(importlib.import_module(spec.module), name)
         _resolved[name] = fn
     return fn
+
+
+@contextmanager
+def numba_form() -> Iterator[None]:
+    """Run numba's just-in-time form of every kernel inside the block (``LINERR_NATIVE=0`` for
+    its duration), for comparisons such as the harness's ``*_numba`` rows."""
+    before = os.environ.get("LINERR_NATIVE")
+    os.environ["LINERR_NATIVE"] = "0"
+    _reset()
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ["LINERR_NATIVE"]
+        else:
+            os.environ["LINERR_NATIVE"] = before
+        _reset()
 
 
 def _reset() -> None:

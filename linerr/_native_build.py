@@ -75,7 +75,11 @@ def _bare_packages(root: Path) -> Iterator[None]:
     """
     packages = {spec.module.rsplit(".", 1)[0] for spec in _native.KERNELS.values()}
     names = sorted(packages - {"linerr"})
-    saved = {k: v for k, v in sys.modules.items() if k in names or k.startswith(tuple(names))}
+
+    def ours(module: str) -> bool:
+        return any(module == n or module.startswith(n + ".") for n in names)
+
+    saved = {k: v for k, v in sys.modules.items() if ours(k)}
     try:
         for name in names:
             pkg = types.ModuleType(name)
@@ -83,9 +87,8 @@ def _bare_packages(root: Path) -> Iterator[None]:
             sys.modules[name] = pkg
         yield
     finally:
-        for name in list(sys.modules):
-            if name in names or name.startswith(tuple(n + "." for n in names)):
-                del sys.modules[name]
+        for name in [m for m in sys.modules if ours(m)]:
+            del sys.modules[name]
         sys.modules.update(saved)
 
 

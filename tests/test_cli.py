@@ -12,6 +12,7 @@ from click.testing import CliRunner
 
 from linerr.cli import EXIT_BAD_INPUT, main
 from linerr.scenario import bundled_scenario_text
+from tests.command_probe import loaded_of, run_command
 
 SHORT = ["--duration", "120 s"]  # a 2-minute thesis flight keeps each command under a few s
 
@@ -365,16 +366,6 @@ def test_simulate_options_checked_before_the_trajectory(args: list[str], fragmen
 # Packages the cheap commands must not import (each costs 0.3-1 s at start-up). pint is on the
 # list too: the bundled scenarios' units come from linerr._unit_table (tests/test_unit_table.py).
 HEAVY = ("cvxpy", "matplotlib", "dask", "scipy.optimize", "scipy.spatial", "pint", "numba")
-_PROBE = """
-import json, sys
-from linerr.cli import main
-sys.argv = ["linerr", *json.loads(sys.argv[1])]
-try:
-    main()
-except SystemExit as exc:
-    code = exc.code
-print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
-"""
 
 
 @pytest.mark.parametrize(
@@ -391,19 +382,9 @@ print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
 def test_cheap_commands_do_not_import_heavy_packages(args: list[str]) -> None:
     """Deterministic stand-in for the latency target (scenario check <= 0.5 s): the modules a
     fresh process has loaded after the command, not a timing."""
-    import subprocess
-    import sys
-
-    proc = subprocess.run(
-        [sys.executable, "-c", _PROBE, json.dumps(args)],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    result = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert result["code"] in (0, None), proc.stdout
-    loaded = [m for m in result["modules"] if any(m == h or m.startswith(h + ".") for h in HEAVY)]
-    assert loaded == []
+    code, modules, stdout = run_command(args)
+    assert code in (0, None), stdout
+    assert loaded_of(modules, HEAVY) == []
 
 
 def test_scenario_check_prints_every_effective_value(tmp_path: Path) -> None:

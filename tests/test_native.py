@@ -225,6 +225,16 @@ def test_a_build_from_other_sources_or_for_another_cpu_is_not_used(
     assert _native._load_compiled()[0] is not None
 
 
+def test_numba_form_switches_for_the_block_only(native_mode: Any) -> None:
+    _needs_compiled()
+    native_mode(True)
+    with _native.numba_form():
+        assert _native.status()["compiled"] is False
+        assert type(_native.kernel("scan_dcm")).__module__.startswith("numba")
+    assert _native.status()["compiled"] is True
+    assert "LINERR_NATIVE" in __import__("os").environ  # the fixture's value, restored
+
+
 def test_disabled_or_missing_module_falls_back_to_numba(native_mode: Any) -> None:
     native_mode(False)
     assert _native.status() == {"compiled": False, "reason": "disabled by LINERR_NATIVE=0"}

@@ -55,7 +55,7 @@ def budget(
       linerr budget my.toml --duration "84 min"
     """
     # The budget makes next to no cyclic garbage; the collector would only walk the objects of
-    # the imports and numba's set-up again and again (collector_paused).
+    # the imports again and again (collector_paused).
     with collector_paused():
         _budget(scenario, at_time, units, histories, json_path, duration)
 

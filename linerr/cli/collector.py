@@ -1,7 +1,8 @@
 """The cyclic garbage collector's settings for a command-line process.
 
-A ``linerr`` command is a short process that imports numba and the modules built on it: some
-10^5 objects that live until it exits, and next to no cyclic garbage. With CPython's default
+A ``linerr`` command is a short process that imports numpy, scipy and linerr's modules (and
+numba, where the compiled kernels are missing: :mod:`linerr._native`): some 10^5 objects that
+live until it exits, and next to no cyclic garbage. With CPython's default
 settings the collector walks those objects again and again while the command runs and once
 more at exit (about 0.25 s of ``linerr budget``'s 1.6 s); the settings here spare that work.
 Results never depend on them: reference counting frees objects as before.
