@@ -329,75 +329,327 @@ def _inverse_square_norm(x: float) -> float:
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _thesis_sample(
+    q0: float,
+    q1: float,
+    q2: float,
+    q3: float,
+    wx: float,
+    wy: float,
+    wz: float,
+    d0: float,
+    d1: float,
+    d2: float,
+    p0: float,
+    p1: float,
+    p2: float,
+    u0: float,
+    u1: float,
+    u2: float,
+    dt: float,
+    coning: bool,
+) -> tuple[float, float, float, float, float, float, float]:
+    """One sample of the thesis's high-speed loop: the new ``q_cb`` and the c-frame velocity
+    increment of the sample.
+
+    ``d`` is the sample's gyro increment, ``p`` the previous one (for the coning term), ``u``
+    its velocity increment and ``w`` the held ``w_ic^c``. The arithmetic is that of
+    :func:`_dcm`, :func:`_q3`, :func:`_qmul` and :func:`_normalize`, on scalars so that the
+    state stays in registers, with the divisions taken off the dependency chain (see
+    :func:`_qmul_q3_t`) and the midpoint's normalization applied to its matrix: equal to the
+    array form to rounding (``tests/nav/test_mechanization.py``).
+    """
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = _dcm_t(q0, q1, q2, q3)
+    sx = d0 - (c00 * wx + c10 * wy + c20 * wz) * dt
+    sy = d1 - (c01 * wx + c11 * wy + c21 * wz) * dt
+    sz = d2 - (c02 * wx + c12 * wy + c22 * wz) * dt
+    # staggered matrix: the attitude midway through the interval, from the first half of the
+    # corrected increment; it transforms dv and re-projects w_ic
+    t0, t1, t2, t3, xt = _qmul_q3_raw(q0, q1, q2, q3, 0.5 * sx, 0.5 * sy, 0.5 * sz)
+    n2 = _inverse_square_norm(xt)
+    # the matrix of the normalized midpoint quaternion: |t|^-2 times that of t (the DCM is
+    # quadratic in t), so the norm is taken beside the products instead of before them
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = _dcm_t(t0, t1, t2, t3)
+    c00 *= n2
+    c01 *= n2
+    c02 *= n2
+    c10 *= n2
+    c11 *= n2
+    c12 *= n2
+    c20 *= n2
+    c21 *= n2
+    c22 *= n2
+    a0 = c00 * u0 + c01 * u1 + c02 * u2
+    a1 = c10 * u0 + c11 * u1 + c12 * u2
+    a2 = c20 * u0 + c21 * u1 + c22 * u2
+    sx = d0 - (c00 * wx + c10 * wy + c20 * wz) * dt
+    sy = d1 - (c01 * wx + c11 * wy + c21 * wz) * dt
+    sz = d2 - (c02 * wx + c12 * wy + c22 * wz) * dt
+    if coning:
+        # two-sample coning term (1/12) dtheta_{k-1} x dtheta_k
+        sx += (p1 * d2 - p2 * d1) * _INV12
+        sy += (p2 * d0 - p0 * d2) * _INV12
+        sz += (p0 * d1 - p1 * d0) * _INV12
+    q0, q1, q2, q3 = _qmul_q3_t(q0, q1, q2, q3, sx, sy, sz)
+    return q0, q1, q2, q3, a0, a1, a2
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _gather_lanes(
+    dtheta: NDArray[np.float64],
+    dv: NDArray[np.float64],
+    k: int,
+    m: int,
+    sd: NDArray[np.float64],
+    su: NDArray[np.float64],
+) -> None:
+    """Samples ``k .. k + m - 1`` of every lane into lane-minor scratch: ``sd[s + 1]`` and
+    ``su[s]`` (3, R) the gyro and velocity increments of sample ``k + s``, ``sd[0]`` the gyro
+    increment before them (sample ``k``'s own at ``k = 0``; the coning term is off there)."""
+    for r in range(dtheta.shape[0]):
+        kp = k - 1 if k > 0 else 0
+        for c in range(3):
+            sd[0, c, r] = dtheta[r, kp, c]
+        for s in range(m):
+            for c in range(3):
+                sd[s + 1, c, r] = dtheta[r, k + s, c]
+                su[s, c, r] = dv[r, k + s, c]
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _thesis_high_speed(
+    sd: NDArray[np.float64],
+    su: NDArray[np.float64],
+    m: int,
+    coning_from: int,
+    dt: float,
+    q: NDArray[np.float64],
+    w_ic: NDArray[np.float64],
+    acc: NDArray[np.float64],
+) -> None:
+    """The thesis's high-speed loop over ``m`` samples of every lane (:func:`_thesis_sample`).
+
+    Lanes are independent runs, last in every array so that the compiler computes several
+    runs' samples in one vector instruction (the loop is a chain of dependent products: one run
+    leaves most of the core idle). ``sd`` (m + 1, 3, R), ``su`` (m, 3, R): the samples
+    (:func:`_gather_lanes`); ``q`` (4, R) ``q_cb``, advanced in place; ``w_ic`` (3, R);
+    ``acc`` (3, R) gets the c-frame velocity increments added. The coning term is on from
+    sample ``coning_from`` of the ``m``. Every lane's numbers are the same as alone: the same
+    operations in the same order.
+    """
+    R = q.shape[1]
+    for s in range(m):
+        coning = s >= coning_from
+        for r in range(R):
+            q0, q1, q2, q3, a0, a1, a2 = _thesis_sample(
+                q[0, r],
+                q[1, r],
+                q[2, r],
+                q[3, r],
+                w_ic[0, r],
+                w_ic[1, r],
+                w_ic[2, r],
+                sd[s + 1, 0, r],
+                sd[s + 1, 1, r],
+                sd[s + 1, 2, r],
+                sd[s, 0, r],
+                sd[s, 1, r],
+                sd[s, 2, r],
+                su[s, 0, r],
+                su[s, 1, r],
+                su[s, 2, r],
+                dt,
+                coning,
+            )
+            q[0, r] = q0
+            q[1, r] = q1
+            q[2, r] = q2
+            q[3, r] = q3
+            acc[0, r] += a0
+            acc[1, r] += a1
+            acc[2, r] += a2
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _thesis_high_speed_one(
+    dtheta: NDArray[np.float64],
+    dv: NDArray[np.float64],
+    k: int,
+    m: int,
+    coning_from: int,
+    dt: float,
+    q: NDArray[np.float64],
+    w_ic: NDArray[np.float64],
+    acc: NDArray[np.float64],
+) -> None:
+    """:func:`_thesis_high_speed` for one run, read straight from its increments (N, 3) with
+    the state in registers: the same numbers, without the lane copies (``q`` (4,), ``w_ic``,
+    ``acc`` (3,))."""
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    wx, wy, wz = w_ic[0], w_ic[1], w_ic[2]
+    a0, a1, a2 = acc[0], acc[1], acc[2]
+    kp = k - 1 if k > 0 else 0
+    for s in range(m):
+        q0, q1, q2, q3, b0, b1, b2 = _thesis_sample(
+            q0, q1, q2, q3, wx, wy, wz,
+            dtheta[k + s, 0], dtheta[k + s, 1], dtheta[k + s, 2],
+            dtheta[kp, 0], dtheta[kp, 1], dtheta[kp, 2],
+            dv[k + s, 0], dv[k + s, 1], dv[k + s, 2],
+            dt, s >= coning_from,
+        )  # fmt: skip
+        a0 += b0
+        a1 += b1
+        a2 += b2
+        kp = k + s
+    q[0], q[1], q[2], q[3] = q0, q1, q2, q3
+    acc[0], acc[1], acc[2] = a0, a1, a2
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _exact_high_speed(
     dtheta: NDArray[np.float64],
     dv: NDArray[np.float64],
     dt: float,
     k: int,
     m: int,
-    coning: bool,
+    w_ie: NDArray[np.float64],
+    w_ec: NDArray[np.float64],
+    slope: NDArray[np.float64],
     q: NDArray[np.float64],
-    w_ic: NDArray[np.float64],
     acc: NDArray[np.float64],
+    work: NDArray[np.float64],
 ) -> int:
-    """The thesis's high-speed loop over samples ``k .. k + m - 1``; returns the next ``k``.
-
-    Advances ``q`` (q_cb) in place and adds the c-frame velocity increments to ``acc``. The
-    arithmetic is that of :func:`_dcm`, :func:`_q3`, :func:`_qmul` and :func:`_normalize`, on
-    scalars so that the compiler keeps the state in registers instead of re-reading arrays that
-    might alias, with the divisions taken off the dependency chain (see :func:`_qmul_q3_t`)
-    and the midpoint's normalization applied to its matrix: equal to the array form to rounding
-    (``tests/nav/test_mechanization.py``).
-    """
-    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
-    wx, wy, wz = w_ic[0], w_ic[1], w_ic[2]
-    a0, a1, a2 = acc[0], acc[1], acc[2]
+    """The exact algorithm's samples ``k .. k + m - 1`` of one run (``dtheta``, ``dv`` (N, 3)):
+    advances ``q`` (4,) and adds the c-frame velocity increments to ``acc``; returns the next
+    ``k``. ``slope`` is the change of ``w_ic^c`` over the interval, ``work`` (20, 4) scratch."""
+    n = dtheta.shape[0]
+    fa, fb, fc = work[0, :3], work[1, :3], work[2, :3]
+    va_, vb_, vc_ = work[3, :3], work[4, :3], work[5, :3]
+    t1, t2, t3 = work[6, :3], work[7, :3], work[8, :3]
+    phi, th, fv, dvb = work[9, :3], work[10, :3], work[11, :3], work[12, :3]
+    qa, qb, qt, Cb = work[13], work[14], work[15], work[16:19, :3]
     for _s in range(m):
-        d0 = dtheta[k, 0]
-        d1 = dtheta[k, 1]
-        d2 = dtheta[k, 2]
-        c00, c01, c02, c10, c11, c12, c20, c21, c22 = _dcm_t(q0, q1, q2, q3)
-        sx = d0 - (c00 * wx + c10 * wy + c20 * wz) * dt
-        sy = d1 - (c01 * wx + c11 * wy + c21 * wz) * dt
-        sz = d2 - (c02 * wx + c12 * wy + c22 * wz) * dt
-        # staggered matrix: the attitude midway through the interval, from the first half of
-        # the corrected increment; it transforms dv and re-projects w_ic
-        t0, t1, t2, t3, xt = _qmul_q3_raw(q0, q1, q2, q3, 0.5 * sx, 0.5 * sy, 0.5 * sz)
-        n2 = _inverse_square_norm(xt)
-        # the matrix of the normalized midpoint quaternion: |t|^-2 times that of t (the DCM is
-        # quadratic in t), so the norm is taken beside the products instead of before them
-        c00, c01, c02, c10, c11, c12, c20, c21, c22 = _dcm_t(t0, t1, t2, t3)
-        c00 *= n2
-        c01 *= n2
-        c02 *= n2
-        c10 *= n2
-        c11 *= n2
-        c12 *= n2
-        c20 *= n2
-        c21 *= n2
-        c22 *= n2
-        u0 = dv[k, 0]
-        u1 = dv[k, 1]
-        u2 = dv[k, 2]
-        a0 += c00 * u0 + c01 * u1 + c02 * u2
-        a1 += c10 * u0 + c11 * u1 + c12 * u2
-        a2 += c20 * u0 + c21 * u1 + c22 * u2
-        sx = d0 - (c00 * wx + c10 * wy + c20 * wz) * dt
-        sy = d1 - (c01 * wx + c11 * wy + c21 * wz) * dt
-        sz = d2 - (c02 * wx + c12 * wy + c22 * wz) * dt
-        if coning and k > 0:
-            # two-sample coning term (1/12) dtheta_{k-1} x dtheta_k
-            p0 = dtheta[k - 1, 0]
-            p1 = dtheta[k - 1, 1]
-            p2 = dtheta[k - 1, 2]
-            sx += (p1 * d2 - p2 * d1) * _INV12
-            sy += (p2 * d0 - p0 * d2) * _INV12
-            sz += (p0 * d1 - p1 * d0) * _INV12
-        q0, q1, q2, q3 = _qmul_q3_t(q0, q1, q2, q3, sx, sy, sz)
+        kp = k - 1 if k > 0 else k
+        kn = k + 1 if k + 1 < n else k
+        frac = (_s + 0.5) / m
+        zx = (w_ie[0] + w_ec[0] + frac * slope[0]) * dt
+        zy = (w_ie[1] + w_ec[1] + frac * slope[1]) * dt
+        zz = (w_ie[2] + w_ec[2] + frac * slope[2]) * dt
+        # cubic Theta(s) = a s + b s^2 + c s^3 through the increments k-1, k, k+1
+        for i in range(3):
+            dp = dtheta[kp, i]
+            d = dtheta[k, i]
+            dn = dtheta[kn, i]
+            fc[i] = (dn - 2.0 * d + dp) / 6.0
+            fb[i] = 0.5 * (d - dp)
+            fa[i] = 0.5 * (d + dp) - fc[i]
+            up = dv[kp, i]
+            u = dv[k, i]
+            un = dv[kn, i]
+            vc_[i] = (un - 2.0 * u + up) / 6.0
+            vb_[i] = 0.5 * (u - up)
+            va_[i] = 0.5 * (u + up) - vc_[i]
+        # rotation vector: dtheta + 1/2 int theta x omega (closed form for the cubic)
+        _cross(fa, fb, t1)
+        _cross(fa, fc, t2)
+        _cross(fb, fc, t3)
+        for i in range(3):
+            phi[i] = dtheta[k, i] + 0.5 * (t1[i] / 3.0 + t2[i] / 2.0 + t3[i] / 5.0)
+        # velocity increment in the body frame at t_k: int R(theta(s)) V'(s) ds
+        for i in range(3):
+            dvb[i] = 0.0
+        for gi in range(3):
+            sg = _GL_S[gi]
+            wg = _GL_W[gi]
+            for i in range(3):
+                th[i] = fa[i] * sg + fb[i] * sg * sg + fc[i] * sg * sg * sg
+                fv[i] = va_[i] + 2.0 * vb_[i] * sg + 3.0 * vc_[i] * sg * sg
+            _rodrigues_apply(th, fv, t1)
+            for i in range(3):
+                dvb[i] += wg * t1[i]
+        _dcm(q, Cb)
+        c0 = Cb[0, 0] * dvb[0] + Cb[0, 1] * dvb[1] + Cb[0, 2] * dvb[2]
+        c1 = Cb[1, 0] * dvb[0] + Cb[1, 1] * dvb[1] + Cb[1, 2] * dvb[2]
+        c2 = Cb[2, 0] * dvb[0] + Cb[2, 1] * dvb[1] + Cb[2, 2] * dvb[2]
+        acc[0] += c0 - 0.5 * (zy * c2 - zz * c1)
+        acc[1] += c1 - 0.5 * (zz * c0 - zx * c2)
+        acc[2] += c2 - 0.5 * (zx * c1 - zy * c0)
+        # attitude: body rotation on the right, c-frame rotation on the left
+        _qexact(phi[0], phi[1], phi[2], qa)
+        _qmul(q, qa, qt)
+        _qexact(-zx, -zy, -zz, qb)
+        _qmul(qb, qt, q)
+        _normalize(q)
         k += 1
-    q[0], q[1], q[2], q[3] = q0, q1, q2, q3
-    acc[0], acc[1], acc[2] = a0, a1, a2
     return k
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _low_speed(
+    j: int,
+    T: float,
+    k1: float,
+    k2: float,
+    k3: float,
+    ep: NDArray[np.float64],
+    h: float,
+    x3: float,
+    h_ref: float,
+    v: NDArray[np.float64],
+    C: NDArray[np.float64],
+    acc: NDArray[np.float64],
+    w_ie: NDArray[np.float64],
+    w_ec: NDArray[np.float64],
+    g: NDArray[np.float64],
+    w_ie_p: NDArray[np.float64],
+    w_ec_p: NDArray[np.float64],
+    g_p: NDArray[np.float64],
+    w_ie_m: NDArray[np.float64],
+    w_ec_m: NDArray[np.float64],
+    g_m: NDArray[np.float64],
+    geo: NDArray[np.float64],
+) -> tuple[float, float]:
+    """One low-speed cycle of one run: velocity (``v`` in place, with the summed c-frame
+    increments ``acc``), vertical channel, ``C_e_c`` (in place) and the new slow quantities
+    (``w_ie``, ``w_ec``, ``g`` and their previous values, ``geo``). Returns ``x3, h``."""
+    ca, sa, r_n, r_e = geo[0], geo[1], geo[2], geo[3]
+    e_h = h - h_ref
+    om0 = 2.0 * w_ie_m[0] + w_ec_m[0]
+    om1 = 2.0 * w_ie_m[1] + w_ec_m[1]
+    om2 = 2.0 * w_ie_m[2] + w_ec_m[2]
+    # predicted mid-interval velocity for the Coriolis term
+    pv0 = v[0] + 0.5 * (acc[0] + (g_m[0] - (om1 * v[2] - om2 * v[1])) * T)
+    pv1 = v[1] + 0.5 * (acc[1] + (g_m[1] - (om2 * v[0] - om0 * v[2])) * T)
+    pv2 = v[2] + 0.5 * (acc[2] + (g_m[2] - (om0 * v[1] - om1 * v[0])) * T)
+    cor0 = om1 * pv2 - om2 * pv1
+    cor1 = om2 * pv0 - om0 * pv2
+    cor2 = om0 * pv1 - om1 * pv0
+    vx_old = v[0]
+    vy_old = v[1]
+    vz_old = v[2]
+    h_old = h
+    v[0] += acc[0] + (g_m[0] - cor0) * T
+    v[1] += acc[1] + (g_m[1] - cor1) * T
+    v[2] += acc[2] + (g_m[2] - cor2 + k2 * e_h + x3) * T
+    x3 += k3 * e_h * T
+    h += (-0.5 * (vz_old + v[2]) - k1 * e_h) * T
+    # position: C_e_c with the transport rate of the mean velocity
+    # (ca, sa, r_n, r_e: of this C_e_c, from the last _rates call)
+    mvx = 0.5 * (vx_old + v[0])
+    mvy = 0.5 * (vy_old + v[1])
+    v_n = ca * mvx - sa * mvy
+    v_e = sa * mvx + ca * mvy
+    h_mid = 0.5 * (h_old + h)
+    om_n = v_e / (r_e + h_mid)
+    om_e = -v_n / (r_n + h_mid)
+    _rotate_C_e_c(C, (ca * om_n + sa * om_e) * T, (-sa * om_n + ca * om_e) * T, 0.0)
+    # new slow quantities
+    for i in range(3):
+        w_ie_p[i] = w_ie[i]
+        w_ec_p[i] = w_ec[i]
+        g_p[i] = g[i]
+    geo[0], geo[1], geo[2], geo[3] = _rates(C, v[0], v[1], h, ep, w_ie, w_ec, g)
+    return x3, h
 
 
 # --------------------------------------------------------------------------- kernel
@@ -414,16 +666,21 @@ def run_navigation(
     q0: NDArray[np.float64],
     v0: NDArray[np.float64],
     C0: NDArray[np.float64],
-    h0: float,
+    h0: NDArray[np.float64],
     ep: NDArray[np.float64],
     gains: NDArray[np.float64],
     h_ref: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Run the navigator over all increments.
+    """Run the navigator over all increments of ``R`` runs at once (lanes).
+
+    The runs share the sensor interval, the loop rates, the algorithm, the earth model and the
+    vertical-channel gains; each lane's numbers are those of its run alone (the same operations
+    in the same order). Several lanes fill the vector units in the thesis algorithm's
+    high-speed loop: 16 runs take about half the time per run of one.
 
     Parameters
     ----------
-    dtheta, dv : ndarray, shape (N, 3)
+    dtheta, dv : ndarray, shape (R, N, 3)
         Measured gyro (rad) and accelerometer (m/s) increments over each sensor interval.
     dt : float
         Sensor interval, s.
@@ -433,193 +690,134 @@ def run_navigation(
         Navigation cycles per stored output.
     algorithm : int
         0 thesis, 1 exact, 2 thesis-literal.
-    q0 : ndarray (4,)
+    q0 : ndarray (R, 4)
         Initial ``q_cb``.
-    v0 : ndarray (3,)
+    v0 : ndarray (R, 3)
         Initial velocity in c, m/s.
-    C0 : ndarray (3, 3)
+    C0 : ndarray (R, 3, 3)
         Initial ``C_e_c``.
-    h0 : float
+    h0 : ndarray (R,)
         Initial altitude, m.
     ep : ndarray (8,)
         Packed earth model.
     gains : ndarray (3,)
         Vertical-channel gains ``k1, k2, k3``.
-    h_ref : ndarray (n_nav + 1,)
+    h_ref : ndarray (R, n_nav + 1)
         Reference (baro) altitude at every navigation epoch, m.
 
     Returns
     -------
-    q_out (n_out+1, 4), v_out (n_out+1, 3), C_out (n_out+1, 3, 3), h_out (n_out+1,)
-        Navigator state at the output epochs (the first is t = 0).
+    q_out (R, n_out+1, 4), v_out (R, n_out+1, 3), C_out (R, n_out+1, 3, 3), h_out (R, n_out+1)
+        Navigator states at the output epochs (the first is t = 0).
     """
-    n = dtheta.shape[0]
+    R = dtheta.shape[0]
+    n = dtheta.shape[1]
     m = steps_per_nav
     n_nav = n // m
     n_out = n_nav // navs_per_output
-    q_out = np.empty((n_out + 1, 4))
-    v_out = np.empty((n_out + 1, 3))
-    C_out = np.empty((n_out + 1, 3, 3))
-    h_out = np.empty(n_out + 1)
+    q_out = np.empty((R, n_out + 1, 4))
+    v_out = np.empty((R, n_out + 1, 3))
+    C_out = np.empty((R, n_out + 1, 3, 3))
+    h_out = np.empty((R, n_out + 1))
 
     q = q0.copy()
     v = v0.copy()
     C = C0.copy()
-    h = h0
-    x3 = 0.0
+    h = h0.copy()
+    x3 = np.zeros(R)
     k1, k2, k3 = gains[0], gains[1], gains[2]
     T = m * dt
 
-    w_ie = np.zeros(3)
-    w_ec = np.zeros(3)
-    g = np.zeros(3)
-    w_ie_p = np.zeros(3)
-    w_ec_p = np.zeros(3)
-    g_p = np.zeros(3)
-    w_ic = np.zeros(3)
-    w_ie_m = np.zeros(3)
-    w_ec_m = np.zeros(3)
-    g_m = np.zeros(3)
-    Cb = np.zeros((3, 3))
-    qa = np.zeros(4)
-    qb = np.zeros(4)
-    qt = np.zeros(4)
-    acc = np.zeros(3)
-    dvb = np.zeros(3)
-    fa = np.zeros(3)
-    fb = np.zeros(3)
-    fc = np.zeros(3)
-    va_ = np.zeros(3)
-    vb_ = np.zeros(3)
-    vc_ = np.zeros(3)
-    t1 = np.zeros(3)
-    t2 = np.zeros(3)
-    t3 = np.zeros(3)
-    phi = np.zeros(3)
-    th = np.zeros(3)
-    fv = np.zeros(3)
+    # per lane: the slow quantities at the last two epochs and centred on the interval
+    w_ie = np.zeros((R, 3))
+    w_ec = np.zeros((R, 3))
+    g = np.zeros((R, 3))
+    w_ie_p = np.zeros((R, 3))
+    w_ec_p = np.zeros((R, 3))
+    g_p = np.zeros((R, 3))
+    w_ie_m = np.zeros((R, 3))
+    w_ec_m = np.zeros((R, 3))
+    g_m = np.zeros((R, 3))
+    w_ic = np.zeros((R, 3))
+    acc = np.zeros((R, 3))
+    geo = np.zeros((R, 4))  # cos(alpha), sin(alpha), R_N, R_E of the lane's C_e_c
+    # the high-speed loop's lane-minor copies
+    ql = np.zeros((4, R))
+    wl = np.zeros((3, R))
+    al = np.zeros((3, R))
+    sd = np.zeros((m + 1, 3, R))
+    su = np.zeros((m, 3, R))
+    work = np.zeros((20, 4))  # the exact algorithm's scratch
 
-    _store(0, q, v, C, h, q_out, v_out, C_out, h_out)
-    ca, sa, r_n, r_e = _rates(C, v[0], v[1], h, ep, w_ie, w_ec, g)
-    for i in range(3):
-        w_ie_p[i] = w_ie[i]
-        w_ec_p[i] = w_ec[i]
-        g_p[i] = g[i]
+    for r in range(R):
+        _store(0, q[r], v[r], C[r], h[r], q_out[r], v_out[r], C_out[r], h_out[r])
+        geo[r, 0], geo[r, 1], geo[r, 2], geo[r, 3] = _rates(
+            C[r], v[r, 0], v[r, 1], h[r], ep, w_ie[r], w_ec[r], g[r]
+        )
+        for i in range(3):
+            w_ie_p[r, i] = w_ie[r, i]
+            w_ec_p[r, i] = w_ec[r, i]
+            g_p[r, i] = g[r, i]
 
     k = 0
     for j in range(n_nav):
         # slow quantities centred on this low-speed interval (linear extrapolation from the last
         # two epochs), and the slope of w_ic per interval for the per-sample extrapolation
-        for i in range(3):
-            if j == 0:
-                w_ie_m[i] = w_ie[i]
-                w_ec_m[i] = w_ec[i]
-                g_m[i] = g[i]
-                w_ic[i] = 0.0
-            else:
-                w_ie_m[i] = 1.5 * w_ie[i] - 0.5 * w_ie_p[i]
-                w_ec_m[i] = 1.5 * w_ec[i] - 0.5 * w_ec_p[i]
-                g_m[i] = 1.5 * g[i] - 0.5 * g_p[i]
-                w_ic[i] = (w_ie[i] + w_ec[i]) - (w_ie_p[i] + w_ec_p[i])
-            acc[i] = 0.0
+        for r in range(R):
+            for i in range(3):
+                if j == 0:
+                    w_ie_m[r, i] = w_ie[r, i]
+                    w_ec_m[r, i] = w_ec[r, i]
+                    g_m[r, i] = g[r, i]
+                    w_ic[r, i] = 0.0
+                else:
+                    w_ie_m[r, i] = 1.5 * w_ie[r, i] - 0.5 * w_ie_p[r, i]
+                    w_ec_m[r, i] = 1.5 * w_ec[r, i] - 0.5 * w_ec_p[r, i]
+                    g_m[r, i] = 1.5 * g[r, i] - 0.5 * g_p[r, i]
+                    w_ic[r, i] = (w_ie[r, i] + w_ec[r, i]) - (w_ie_p[r, i] + w_ec_p[r, i])
+                acc[r, i] = 0.0
         if algorithm != 1:
             # ---------------- thesis: high-speed loop, w_ic^c held at its mid-interval value
-            for i in range(3):
-                w_ic[i] = w_ie_m[i] + w_ec_m[i]
-            k = _thesis_high_speed(dtheta, dv, dt, k, m, algorithm == 0, q, w_ic, acc)
+            # coning from the run's second sample; never in thesis-literal
+            coning_from = m if algorithm == 2 else (1 if k == 0 else 0)
+            if R == 1:
+                for i in range(3):
+                    w_ic[0, i] = w_ie_m[0, i] + w_ec_m[0, i]
+                _thesis_high_speed_one(
+                    dtheta[0], dv[0], k, m, coning_from, dt, q[0], w_ic[0], acc[0]
+                )
+            else:
+                for r in range(R):
+                    for i in range(4):
+                        ql[i, r] = q[r, i]
+                    for i in range(3):
+                        wl[i, r] = w_ie_m[r, i] + w_ec_m[r, i]
+                        al[i, r] = 0.0
+                _gather_lanes(dtheta, dv, k, m, sd, su)
+                _thesis_high_speed(sd, su, m, coning_from, dt, ql, wl, al)
+                for r in range(R):
+                    for i in range(4):
+                        q[r, i] = ql[i, r]
+                    for i in range(3):
+                        acc[r, i] = al[i, r]
+            k += m
         else:
             # ---------------- exact: per-sample cubic fit of the integrated increments
-            for _s in range(m):
-                kp = k - 1 if k > 0 else k
-                kn = k + 1 if k + 1 < n else k
-                frac = (_s + 0.5) / m
-                zx = (w_ie[0] + w_ec[0] + frac * w_ic[0]) * dt
-                zy = (w_ie[1] + w_ec[1] + frac * w_ic[1]) * dt
-                zz = (w_ie[2] + w_ec[2] + frac * w_ic[2]) * dt
-                # cubic Theta(s) = a s + b s^2 + c s^3 through the increments k-1, k, k+1
-                for i in range(3):
-                    dp = dtheta[kp, i]
-                    d = dtheta[k, i]
-                    dn = dtheta[kn, i]
-                    fc[i] = (dn - 2.0 * d + dp) / 6.0
-                    fb[i] = 0.5 * (d - dp)
-                    fa[i] = 0.5 * (d + dp) - fc[i]
-                    up = dv[kp, i]
-                    u = dv[k, i]
-                    un = dv[kn, i]
-                    vc_[i] = (un - 2.0 * u + up) / 6.0
-                    vb_[i] = 0.5 * (u - up)
-                    va_[i] = 0.5 * (u + up) - vc_[i]
-                # rotation vector: dtheta + 1/2 int theta x omega (closed form for the cubic)
-                _cross(fa, fb, t1)
-                _cross(fa, fc, t2)
-                _cross(fb, fc, t3)
-                for i in range(3):
-                    phi[i] = dtheta[k, i] + 0.5 * (t1[i] / 3.0 + t2[i] / 2.0 + t3[i] / 5.0)
-                # velocity increment in the body frame at t_k: int R(theta(s)) V'(s) ds
-                for i in range(3):
-                    dvb[i] = 0.0
-                for gi in range(3):
-                    sg = _GL_S[gi]
-                    wg = _GL_W[gi]
-                    for i in range(3):
-                        th[i] = fa[i] * sg + fb[i] * sg * sg + fc[i] * sg * sg * sg
-                        fv[i] = va_[i] + 2.0 * vb_[i] * sg + 3.0 * vc_[i] * sg * sg
-                    _rodrigues_apply(th, fv, t1)
-                    for i in range(3):
-                        dvb[i] += wg * t1[i]
-                _dcm(q, Cb)
-                c0 = Cb[0, 0] * dvb[0] + Cb[0, 1] * dvb[1] + Cb[0, 2] * dvb[2]
-                c1 = Cb[1, 0] * dvb[0] + Cb[1, 1] * dvb[1] + Cb[1, 2] * dvb[2]
-                c2 = Cb[2, 0] * dvb[0] + Cb[2, 1] * dvb[1] + Cb[2, 2] * dvb[2]
-                acc[0] += c0 - 0.5 * (zy * c2 - zz * c1)
-                acc[1] += c1 - 0.5 * (zz * c0 - zx * c2)
-                acc[2] += c2 - 0.5 * (zx * c1 - zy * c0)
-                # attitude: body rotation on the right, c-frame rotation on the left
-                _qexact(phi[0], phi[1], phi[2], qa)
-                _qmul(q, qa, qt)
-                _qexact(-zx, -zy, -zz, qb)
-                _qmul(qb, qt, q)
-                _normalize(q)
-                k += 1
+            k_next = k
+            for r in range(R):
+                k_next = _exact_high_speed(
+                    dtheta[r], dv[r], dt, k, m, w_ie[r], w_ec[r], w_ic[r], q[r], acc[r], work
+                )
+            k = k_next
 
         # ---------------- low-speed loop: velocity, vertical channel, position
-        e_h = h - h_ref[j]
-        om0 = 2.0 * w_ie_m[0] + w_ec_m[0]
-        om1 = 2.0 * w_ie_m[1] + w_ec_m[1]
-        om2 = 2.0 * w_ie_m[2] + w_ec_m[2]
-        # predicted mid-interval velocity for the Coriolis term
-        pv0 = v[0] + 0.5 * (acc[0] + (g_m[0] - (om1 * v[2] - om2 * v[1])) * T)
-        pv1 = v[1] + 0.5 * (acc[1] + (g_m[1] - (om2 * v[0] - om0 * v[2])) * T)
-        pv2 = v[2] + 0.5 * (acc[2] + (g_m[2] - (om0 * v[1] - om1 * v[0])) * T)
-        cor0 = om1 * pv2 - om2 * pv1
-        cor1 = om2 * pv0 - om0 * pv2
-        cor2 = om0 * pv1 - om1 * pv0
-        vx_old = v[0]
-        vy_old = v[1]
-        vz_old = v[2]
-        h_old = h
-        v[0] += acc[0] + (g_m[0] - cor0) * T
-        v[1] += acc[1] + (g_m[1] - cor1) * T
-        v[2] += acc[2] + (g_m[2] - cor2 + k2 * e_h + x3) * T
-        x3 += k3 * e_h * T
-        h += (-0.5 * (vz_old + v[2]) - k1 * e_h) * T
-        # position: C_e_c with the transport rate of the mean velocity
-        # (ca, sa, r_n, r_e: of this C_e_c, from the last _rates call)
-        mvx = 0.5 * (vx_old + v[0])
-        mvy = 0.5 * (vy_old + v[1])
-        v_n = ca * mvx - sa * mvy
-        v_e = sa * mvx + ca * mvy
-        h_mid = 0.5 * (h_old + h)
-        om_n = v_e / (r_e + h_mid)
-        om_e = -v_n / (r_n + h_mid)
-        _rotate_C_e_c(C, (ca * om_n + sa * om_e) * T, (-sa * om_n + ca * om_e) * T, 0.0)
-        # new slow quantities
-        for i in range(3):
-            w_ie_p[i] = w_ie[i]
-            w_ec_p[i] = w_ec[i]
-            g_p[i] = g[i]
-        ca, sa, r_n, r_e = _rates(C, v[0], v[1], h, ep, w_ie, w_ec, g)
-        if (j + 1) % navs_per_output == 0:
-            _store((j + 1) // navs_per_output, q, v, C, h, q_out, v_out, C_out, h_out)
+        for r in range(R):
+            x3[r], h[r] = _low_speed(
+                j, T, k1, k2, k3, ep, h[r], x3[r], h_ref[r, j], v[r], C[r], acc[r],
+                w_ie[r], w_ec[r], g[r], w_ie_p[r], w_ec_p[r], g_p[r],
+                w_ie_m[r], w_ec_m[r], g_m[r], geo[r],
+            )  # fmt: skip
+            if (j + 1) % navs_per_output == 0:
+                o = (j + 1) // navs_per_output
+                _store(o, q[r], v[r], C[r], h[r], q_out[r], v_out[r], C_out[r], h_out[r])
     return q_out, v_out, C_out, h_out

@@ -31,17 +31,20 @@ from numpy.typing import NDArray
 
 from linerr.earth import EarthModel
 from linerr.errors import LinerrError
+from linerr.nav.lanes import NAV_LANES, LaneBlock, navigate
 from linerr.nav.result import OUTPUT_NAMES, MonteCarloResult
 from linerr.nav.simulate import (
     BaroErrors,
+    PreparedRun,
     TrajectoryLike,
     _check_algorithm,
     _is_ideal,
     _load_sensor_set,
     default_vertical,
+    finish_run,
     loop_steps,
+    prepare_run,
     resolve_selection,
-    simulate,
 )
 from linerr.nav.truth import TruthSamples, truth_samples
 from linerr.pool import pool_map, pool_start_method
@@ -54,6 +57,7 @@ __all__ = [
     "MonteCarloJob",
     "make_job",
     "monte_carlo",
+    "release_lane_block",
     "run_chunk",
     "run_seed",
 ]
@@ -315,8 +319,11 @@ def make_job(
     )
 
 
-def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples, out: FloatArray) -> None:
-    """Run ``run`` of ``job``; write its outputs into ``out`` (n_outputs, n_time)."""
+def _prepare(
+    job: MonteCarloJob, run: int, truth: TruthSamples, block: LaneBlock, row: int
+) -> PreparedRun:
+    """Run ``run`` of ``job`` up to the navigator, its measured increments in ``block``'s row
+    ``row``."""
     from linerr.sensors import make_draw
 
     rng = run_generator(job.seed, run)
@@ -332,7 +339,7 @@ def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples, out: FloatArray)
     # the baro bias and scale factor are random constants too (drawn after the sensor terms and
     # the alignment's initial errors)
     baro = None if job.baro is None else job.baro.random(rng)
-    res = simulate(
+    return prepare_run(
         job.trajectory,
         job.sensors,
         draw,
@@ -346,20 +353,44 @@ def _one_run(job: MonteCarloJob, run: int, truth: TruthSamples, out: FloatArray)
         initial=initial,
         gravity=job.gravity,
         truth=truth,
+        out=block.row(row),
     )
-    for k, name in enumerate(OUTPUT_NAMES):
-        out[k] = res.errors[name]
+
+
+_BLOCKS: dict[int, LaneBlock] = {}  # this process's lane block, reused chunk after chunk
+
+
+def _lane_block(n_samples: int) -> LaneBlock:
+    """The process's :class:`LaneBlock` for runs of ``n_samples`` (one kept: 69 MB for the
+    30-min thesis mission; fresh memory would cost its page faults every chunk)."""
+    block = _BLOCKS.get(n_samples)
+    if block is None:
+        _BLOCKS.clear()
+        block = _BLOCKS[n_samples] = LaneBlock(n_samples)
+    return block
+
+
+def release_lane_block() -> None:
+    """Free this process's lane block (:func:`monte_carlo` does when it returns)."""
+    _BLOCKS.clear()
 
 
 def _run_into(job: MonteCarloJob, i0: int, i1: int, out: FloatArray) -> None:
     """Run the runs ``[i0, i1)`` of a job into ``out[:, j, :]`` (``out`` (n_outputs, i1 - i0,
-    n_time), any strides), with the truth sampled once for them."""
+    n_time), any strides), with the truth sampled once for them and :data:`NAV_LANES` runs
+    navigating together."""
     spn, npo, _ = loop_steps(
         job.trajectory.sensor_rate, job.algorithm, job.nav_rate, job.output_rate
     )
     truth = truth_samples(job.trajectory, spn, npo)  # the same for every run of the job
-    for j, i in enumerate(range(i0, i1)):
-        _one_run(job, i, truth, out[:, j, :])
+    block = _lane_block(int(np.shape(job.trajectory.delta_theta)[0]))
+    for b0 in range(i0, i1, NAV_LANES):
+        runs = [_prepare(job, i, truth, block, i - b0) for i in range(b0, min(b0 + NAV_LANES, i1))]
+        states = navigate([r.nav for r in runs], block)
+        for j, (run, st) in enumerate(zip(runs, states, strict=True)):
+            res = finish_run(run, st)
+            for k, name in enumerate(OUTPUT_NAMES):
+                out[k, b0 - i0 + j] = res.errors[name]
 
 
 def run_chunk(job: MonteCarloJob, i0: int, i1: int, *, keep_runs: bool = True) -> MonteCarloChunk:
@@ -423,12 +454,16 @@ _GUIDED_MIN = 2  # and at least 2 runs (a task costs about 1 ms beside its runs)
 
 def _guided_chunks(n_runs: int, workers: int) -> list[tuple[int, int]]:
     """Chunks that shrink as the runs run out (guided scheduling): the first about an eighth of
-    a worker's share (progress shows within about a second), the last two runs, so the workers
-    finish within a couple of runs of each other instead of within a fixed chunk."""
+    a worker's share (progress shows within about a second), rounded to whole batches of
+    :data:`NAV_LANES` runs (which navigate together) while there are batches to give, then a
+    few runs, so the workers finish within a couple of runs of each other instead of within a
+    fixed chunk."""
     out = []
     i = 0
     while i < n_runs:
         size = max(_GUIDED_MIN, math.ceil((n_runs - i) / (_GUIDED_SHARE * workers)))
+        if n_runs - i >= workers * NAV_LANES:
+            size = NAV_LANES * math.ceil(size / NAV_LANES)
         out.append((i, min(i + size, n_runs)))
         i += size
     return out
@@ -562,13 +597,16 @@ def monte_carlo(
         if progress is not None:
             progress(done, n_runs)
 
-    if shared or w == 1:
-        _run_local(job, ranges, w, block, collect)
-    else:
-        for _, chunk in pool_map(_chunk_with_runs, job, ranges, w):
-            assert chunk.runs is not None
-            block[:, chunk.i0 : chunk.i1, :] = chunk.runs.transpose(1, 0, 2)
-            collect(chunk.i0, chunk.i1)
+    try:
+        if shared or w == 1:
+            _run_local(job, ranges, w, block, collect)
+        else:
+            for _, chunk in pool_map(_chunk_with_runs, job, ranges, w):
+                assert chunk.runs is not None
+                block[:, chunk.i0 : chunk.i1, :] = chunk.runs.transpose(1, 0, 2)
+                collect(chunk.i0, chunk.i1)
+    finally:
+        release_lane_block()  # the runs of this process, if any (workers' go with them)
     # the block frozen, and one contiguous (n_runs, n_time) view of it per output handed to the
     # result: no copy (190 MB for 1,000 thesis runs), and no array can write into them
     frozen: Any = block

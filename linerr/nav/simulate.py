@@ -35,6 +35,7 @@ from linerr.frames import C_e_c as frames_C_e_c
 from linerr.frames import C_n_c as frames_C_n_c
 from linerr.frames import lat_lon_wander_from_C_e_c
 from linerr.health import check_dcm, check_finite, check_unit_quaternion
+from linerr.nav.lanes import NavigatorInputs, NavigatorStates, navigate
 from linerr.nav.polesafe import ground_position_error_from_ecef
 from linerr.nav.result import EULER_PITCH_LIMIT, OUTPUT_NAMES, SimulationResult
 from linerr.nav.truth import TruthSamples, cached_truth_samples
@@ -48,11 +49,15 @@ __all__ = [
     "EXACT_SENSOR_RATE",
     "INITIAL_ERROR_NAMES",
     "BaroErrors",
+    "NavigatorStates",
+    "PreparedRun",
     "TrajectoryLike",
     "apply_initial_errors",
     "default_vertical",
+    "finish_run",
     "loop_steps",
     "prepare_draw",
+    "prepare_run",
     "resolve_selection",
     "simulate",
 ]
@@ -469,6 +474,104 @@ def simulate(
     LinerrError
         Unknown algorithm, source or mode; negative scale factor; rates that do not divide.
     """
+    run = prepare_run(
+        trajectory,
+        sensor_set,
+        draw,
+        algorithm=algorithm,
+        rng=rng,
+        output_rate=output_rate,
+        nav_rate=nav_rate,
+        vertical=vertical,
+        only=only,
+        scale=scale,
+        mode=mode,
+        baro=baro,
+        structure=structure,
+        alignment=alignment,
+        initial=initial,
+        gravity=gravity,
+        truth=truth,
+    )
+    return finish_run(run, navigate([run.nav])[0])
+
+
+@dataclass(frozen=True)
+class PreparedRun:
+    """One run ready to navigate: its navigator inputs and what its result reports.
+
+    Attributes
+    ----------
+    nav : NavigatorInputs
+        Increments, initial state, reference altitude and the shared settings
+        (:func:`linerr.nav.lanes.navigate`).
+    truth : TruthSamples
+        The trajectory's truth at the navigator's epochs.
+    earth : EarthModel
+    algorithm : str
+    sensor_rate, nav_rate, output_rate : float
+        Hz.
+    sources : tuple of str
+        The sources that are on.
+    vertical : VerticalChannel
+    """
+
+    nav: NavigatorInputs
+    truth: TruthSamples
+    earth: EarthModel
+    algorithm: str
+    sensor_rate: float
+    nav_rate: float
+    output_rate: float
+    sources: tuple[str, ...]
+    vertical: VerticalChannel
+
+
+def prepare_run(
+    trajectory: TrajectoryLike,
+    sensor_set: Any = None,
+    draw: Any = None,
+    *,
+    algorithm: str = "thesis",
+    rng: np.random.Generator | int | None = None,
+    output_rate: float = 1.0,
+    nav_rate: float | None = None,
+    vertical: VerticalChannel | None = None,
+    only: str | Sequence[str] | None = None,
+    scale: float | Mapping[str, float] | None = None,
+    mode: str = "deterministic",
+    baro: BaroErrors | None = None,
+    structure: Any = None,
+    alignment: Any = None,
+    initial: Mapping[str, float] | None = None,
+    gravity: Any = None,
+    truth: TruthSamples | None = None,
+    out: tuple[FloatArray, FloatArray] | None = None,
+) -> PreparedRun:
+    """Everything of :func:`simulate` before the navigator: draw, corrupt, initial state.
+
+    Parameters
+    ----------
+    trajectory, sensor_set, draw, algorithm, rng, output_rate, nav_rate
+        As in :func:`simulate`; the random numbers are drawn in the same order.
+    vertical, only, scale, mode, baro, structure, alignment, initial, gravity, truth
+        As in :func:`simulate`.
+    out : (ndarray, ndarray), optional
+        Writable C-contiguous (N, 3) arrays for the run's measured increments, e.g. a row of
+        a :class:`linerr.nav.lanes.LaneBlock` (:meth:`~linerr.nav.lanes.LaneBlock.row`): the
+        sensor models write into them, and the run can navigate with the block's other runs.
+
+    Returns
+    -------
+    PreparedRun
+        :func:`finish_run` of it and its :func:`linerr.nav.lanes.navigate` states is the
+        :func:`simulate` result.
+
+    Raises
+    ------
+    LinerrError
+        As :func:`simulate`.
+    """
     code = _check_algorithm(algorithm)
     gen = _as_rng(rng)
     dt = 1.0 / float(trajectory.sensor_rate)
@@ -529,7 +632,7 @@ def simulate(
             dth_align, dv_align = th_all[:n_align], v_all[:n_align]
             dtheta, dv = th_all[n_align:], v_all[n_align:]
         else:
-            dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen)
+            dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen, out=out)
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)
     elif only is not None or scale is not None:
@@ -568,61 +671,84 @@ def simulate(
     v0 = C_n_c0.T @ vel0
     C0 = np.ascontiguousarray(frames_C_e_c(lat0, lon0, alpha0), dtype=float)
 
-    q_out, v_out, C_out, h_out = kernel("run_navigation")(
-        dtheta,
-        dv,
-        dt,
-        steps_per_nav,
-        navs_per_output,
-        code,
-        q0,
-        np.ascontiguousarray(v0),
-        C0,
-        alt0,
-        pack_earth(earth),
-        np.array([vc.k1, vc.k2, vc.k3]),
-        h_ref,
+    nav = NavigatorInputs(
+        dtheta=_into(dtheta, None if out is None else out[0]),
+        dv=_into(dv, None if out is None else out[1]),
+        q0=q0,
+        v0=np.ascontiguousarray(v0),
+        C0=C0,
+        alt0=alt0,
+        h_ref=h_ref,
+        shared=(
+            dt,
+            steps_per_nav,
+            navs_per_output,
+            code,
+            pack_earth(earth),
+            np.array([vc.k1, vc.k2, vc.k3]),
+        ),
     )
-
-    time_s = np.asarray(truth.index * dt, dtype=np.float64)
-    states = NavigatorStates(q_cb=q_out, v_c=v_out, C_e_c=C_out, alt=h_out)
-    errors, nav = navigation_errors(truth, earth, states, time_s)
-    return SimulationResult(
-        time_s=time_s,
-        errors=errors,
+    return PreparedRun(
+        nav=nav,
+        truth=truth,
+        earth=earth,
         algorithm=algorithm,
         sensor_rate=sensor_rate,
         nav_rate=nr,
         output_rate=float(output_rate),
         sources=names,
         vertical=vc,
+    )
+
+
+def _into(x: FloatArray, row: FloatArray | None) -> FloatArray:
+    """``x`` in ``row`` (copied unless the sensor models wrote it there), or ``x``."""
+    if row is None:
+        return x
+    if x.ctypes.data != row.ctypes.data:
+        if row.shape != x.shape:
+            raise LinerrError(f"out: rows of shape {row.shape} for increments of shape {x.shape}")
+        row[...] = x
+    return row
+
+
+def finish_run(run: PreparedRun, states: NavigatorStates) -> SimulationResult:
+    """The result of a prepared run from its navigator states (:func:`navigate`).
+
+    Parameters
+    ----------
+    run : PreparedRun
+        From :func:`prepare_run`.
+    states : NavigatorStates
+        Its navigator states at the output epochs.
+
+    Returns
+    -------
+    SimulationResult
+        As :func:`simulate` returns it.
+
+    Raises
+    ------
+    LinerrError
+        A navigator state that fails a health check (:mod:`linerr.health`).
+    """
+    truth, earth = run.truth, run.earth
+    time_s = np.asarray(truth.index * run.nav.shared[0], dtype=np.float64)
+    errors, nav = navigation_errors(truth, earth, states, time_s)
+    return SimulationResult(
+        time_s=time_s,
+        errors=errors,
+        algorithm=run.algorithm,
+        sensor_rate=run.sensor_rate,
+        nav_rate=run.nav_rate,
+        output_rate=run.output_rate,
+        sources=run.sources,
+        vertical=run.vertical,
         truth_lat=truth.lat,
         truth_alt=truth.alt,
         earth=earth,
         nav=nav,
     )
-
-
-@dataclass(frozen=True)
-class NavigatorStates:
-    """The navigator's state at the output epochs of one run.
-
-    Attributes
-    ----------
-    q_cb : ndarray, shape (n, 4)
-        Body-to-computational-frame quaternion.
-    v_c : ndarray, shape (n, 3)
-        Velocity in the computational (wander-azimuth) frame, m/s.
-    C_e_c : ndarray, shape (n, 3, 3)
-        Position direction-cosine matrix.
-    alt : ndarray, shape (n,)
-        Altitude, m.
-    """
-
-    q_cb: FloatArray
-    v_c: FloatArray
-    C_e_c: FloatArray
-    alt: FloatArray
 
 
 def navigation_errors(

@@ -4,10 +4,11 @@ The chains are those documented in :mod:`linerr.sensors.corrupt`; every array is
 are samples, and a zero coefficient means the term is off. ``noise`` is ``(N, 3)`` standard
 normals or an empty ``(0, 3)`` array; ``wdot`` and ``markov`` (the Gauss-Markov bias of every
 sample, SI rate, added to the constant bias) likewise. ``rem0`` is the quantizer's initial
-remainder per axis (a fraction of a pulse in ``[0, 1)``). Each kernel returns its output
-increments and the sum of the increments it read (``dth`` for the gyros, ``dv`` for the
-accelerometers): finite exactly when every one of them is (or when a sum of huge ones overflows),
-so it is the inputs' finiteness check without a pass of its own. :func:`markov_ar1` samples the
+remainder per axis (a fraction of a pulse in ``[0, 1)``). Each kernel writes its output
+increments into ``out`` (N, 3) (which may be a row of a block of runs) and returns it with the
+sum of the increments it read (``dth`` for the gyros, ``dv`` for the accelerometers): finite
+exactly when every one of them is (or when a sum of huge ones overflows), so it is the inputs'
+finiteness check without a pass of its own. :func:`markov_ar1` samples the
 Gauss-Markov processes (:func:`linerr.sensors.markov.markov_samples`).
 """
 
@@ -118,9 +119,9 @@ def gyro_kernel(
     rem0,
     sf,
     markov,
+    out,
 ):  # pragma: no cover - compiled
     n = dth.shape[0]
-    out = np.empty_like(dth)
     sqdt = math.sqrt(dt)
     # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
     inv_dt, inv_weight = _reciprocals(dt, weight)
@@ -202,10 +203,25 @@ def _accel_quadratic(v, nl, cc, a, ai, dt):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def accel_kernel(
-    dv, dt, limit, mis, lag_b0, lag_b1, lag_beta, bias, vrw, noise, nl, cc, weight, rem0, sf, markov
+    dv,
+    dt,
+    limit,
+    mis,
+    lag_b0,
+    lag_b1,
+    lag_beta,
+    bias,
+    vrw,
+    noise,
+    nl,
+    cc,
+    weight,
+    rem0,
+    sf,
+    markov,
+    out,
 ):  # pragma: no cover - compiled
     n = dv.shape[0]
-    out = np.empty_like(dv)
     sqdt = math.sqrt(dt)
     # reciprocals: a multiplication in the loop instead of a division (to within an ulp)
     inv_dt, inv_weight = _reciprocals(dt, weight)

@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -271,8 +272,9 @@ def gyro_chain(
     c: _Coefficients,
     rng: np.random.Generator | None,
     markov: Array | None = None,
+    out: Array | None = None,
 ) -> Array:
-    """Gyro output increments (internal)."""
+    """Gyro output increments (internal), into ``out`` when given."""
 
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
@@ -299,6 +301,7 @@ def gyro_chain(
         c.g_q0,
         c.g_sf,
         markov,
+        np.empty_like(dth) if out is None else out,
     )
     _check_sum(total, dth, "delta_theta")
     return out
@@ -310,8 +313,9 @@ def accel_chain(
     c: _Coefficients,
     rng: np.random.Generator | None,
     markov: Array | None = None,
+    out: Array | None = None,
 ) -> Array:
-    """Accelerometer output increments (internal)."""
+    """Accelerometer output increments (internal), into ``out`` when given."""
 
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
@@ -334,6 +338,7 @@ def accel_chain(
         c.a_q0,
         c.a_sf,
         markov,
+        np.empty_like(dv) if out is None else out,
     )
     _check_sum(total, dv, "delta_v")
     return out
@@ -348,6 +353,7 @@ def corrupt_increments(
     rng: np.random.Generator | None = None,
     *,
     markov: tuple[Array, Array] | None = None,
+    out: tuple[Array, Array] | None = None,
 ) -> tuple[Array, Array]:
     """Turn exact IMU increments into sensor outputs with the drawn errors (eqs. 14-24).
 
@@ -372,6 +378,10 @@ def corrupt_increments(
         The gyro (rad/s) and accelerometer (m/s^2) bias-instability sequences, each (N, 3), to
         use instead of drawing them (:func:`markov_sequences`; e.g. one sequence continuous
         through an alignment and the flight). The random walks are still drawn from ``rng``.
+    out : (ndarray, ndarray), optional
+        C-contiguous float64 (N, 3) arrays to write the gyro and accelerometer outputs into
+        (e.g. rows of a block of runs that navigate together); they are returned. Default new
+        arrays.
 
     Returns
     -------
@@ -383,7 +393,8 @@ def corrupt_increments(
     Raises
     ------
     LinerrError
-        Bad shapes or dt, a draw for another set, a noise or Gauss-Markov source without rng.
+        Bad shapes or dt, a draw for another set, a noise or Gauss-Markov source without rng,
+        an ``out`` that is not two writable C-contiguous float64 (N, 3) arrays.
 
     Notes
     -----
@@ -396,9 +407,43 @@ def corrupt_increments(
     if markov is not None:
         g_seq = _given_markov(markov[0], len(dth), coeffs.g_gm, "gyro")
         a_seq = _given_markov(markov[1], len(dv), coeffs.a_gm, "accelerometer")
-    gyro = gyro_chain(dth, dv, float(dt), coeffs, rng, g_seq)
-    accel = accel_chain(dv, float(dt), coeffs, rng, a_seq)
+    g_out = a_out = None
+    if out is not None:
+        if not isinstance(out, tuple | list) or len(out) != 2:
+            raise LinerrError(
+                f"corrupt_increments: out must be a pair of arrays (gyro, accelerometer), got "
+                f"{type(out).__name__}"
+            )
+        g_out, a_out = (_check_out(x, dth.shape, n) for x, n in zip(out, _OUT_NAMES, strict=True))
+    gyro = gyro_chain(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
+    accel = accel_chain(dv, float(dt), coeffs, rng, a_seq, a_out)
     return gyro, accel
+
+
+_OUT_NAMES = ("out[0] (gyro)", "out[1] (accelerometer)")
+
+
+def _check_out(x: Any, shape: tuple[int, ...], name: str) -> Array:
+    """An output array as the kernels write it, or a LinerrError naming what it is."""
+    ok = (
+        isinstance(x, np.ndarray)
+        and x.dtype == np.float64
+        and x.shape == shape
+        and x.flags.c_contiguous
+        and x.flags.writeable
+    )
+    if not ok:
+        got = (
+            f"{x.dtype} {x.shape}, C-contiguous {x.flags.c_contiguous}, writeable "
+            f"{x.flags.writeable}"
+            if isinstance(x, np.ndarray)
+            else type(x).__name__
+        )
+        raise LinerrError(
+            f"corrupt_increments: {name} must be a writable C-contiguous float64 array of shape "
+            f"{shape}, got {got}"
+        )
+    return x
 
 
 def markov_sequences(

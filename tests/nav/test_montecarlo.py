@@ -91,6 +91,22 @@ def test_a_run_is_the_simulator_with_its_own_generator(trajectory: Any) -> None:
     assert np.array_equal(chunk.runs[0, OUTPUT_NAMES.index("v_north")], one.errors["v_north"])
 
 
+def test_runs_navigating_together_are_each_run_alone(trajectory: Any) -> None:
+    """29 runs in one chunk: 16 navigate in one pass of the kernel's lanes, the other 13 in a
+    padded pass (linerr.nav.lanes); every output of every run is the simulator's with the run's
+    own generator, bit for bit."""
+    sset = load_sensor_set("thesis-laser")
+    job = make_job(trajectory, sset, seed=9)
+    chunk = run_chunk(job, 0, 29)
+    assert chunk.runs is not None
+    for i in (0, 7, 15, 16, 22, 28):
+        rng = run_generator(9, i)
+        draw, _ = prepare_draw(sset, mode="random", rng=rng)
+        one = simulate(trajectory, sset, draw, rng=rng)
+        for k, name in enumerate(OUTPUT_NAMES):
+            assert np.array_equal(chunk.runs[i, k], one.errors[name], equal_nan=True), (i, name)
+
+
 def test_bad_jobs_and_ranges(trajectory: Any) -> None:
     with pytest.raises(LinerrError, match="seed = -1"):
         make_job(trajectory, None, seed=-1)

@@ -111,7 +111,7 @@ def test_simulator_raises_on_a_corrupted_run(monkeypatch: pytest.MonkeyPatch) ->
     def broken(*args, **kwargs):  # type: ignore[no-untyped-def]
         q, v, C, h = real(*args, **kwargs)
         q = q.copy()
-        q[3] *= 1.001
+        q[:, 3] *= 1.001  # epoch 3 of every lane (runs)
         return q, v, C, h
 
     monkeypatch.setitem(_native._resolved, "run_navigation", broken)

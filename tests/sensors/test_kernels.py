@@ -154,7 +154,9 @@ def test_kernels_equal_the_per_sample_chain_bit_for_bit(seed: int) -> None:
         ("gyro_kernel", gyro_reference, gyro),
         ("accel_kernel", accel_reference, accel),
     ):
-        out, total = kernel(name)(*args)
+        into = np.full_like(args[0], np.nan)
+        out, total = kernel(name)(*args, into)
+        assert out is into or np.shares_memory(out, into), name  # written in place
         want, want_total = reference(*args)
         np.testing.assert_array_equal(out, want, err_msg=name)
         assert total == want_total, name
@@ -177,7 +179,9 @@ def test_every_term_on_equals_the_reference() -> None:
         ("gyro_kernel", gyro_reference, gyro),
         ("accel_kernel", accel_reference, accel),
     ):
-        out, total = kernel(name)(*args)
+        into = np.full_like(args[0], np.nan)
+        out, total = kernel(name)(*args, into)
+        assert out is into or np.shares_memory(out, into), name  # written in place
         want, want_total = reference(*args)
         np.testing.assert_array_equal(out, want, err_msg=name)
         assert total == want_total, name
