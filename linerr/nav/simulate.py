@@ -473,6 +473,12 @@ def simulate(
     ------
     LinerrError
         Unknown algorithm, source or mode; negative scale factor; rates that do not divide.
+
+    Notes
+    -----
+    The accelerometer models run on a second thread beside the gyros' (the numbers do not
+    change: every random number is drawn first). A Monte Carlo's runs do not
+    (:func:`prepare_run`): its processes already fill the cores.
     """
     run = prepare_run(
         trajectory,
@@ -492,6 +498,7 @@ def simulate(
         initial=initial,
         gravity=gravity,
         truth=truth,
+        parallel=True,
     )
     return finish_run(run, navigate([run.nav])[0])
 
@@ -547,6 +554,7 @@ def prepare_run(
     gravity: Any = None,
     truth: TruthSamples | None = None,
     out: tuple[FloatArray, FloatArray] | None = None,
+    parallel: bool = False,
 ) -> PreparedRun:
     """Everything of :func:`simulate` before the navigator: draw, corrupt, initial state.
 
@@ -560,6 +568,10 @@ def prepare_run(
         Writable C-contiguous (N, 3) arrays for the run's measured increments, e.g. a row of
         a :class:`linerr.nav.lanes.LaneBlock` (:meth:`~linerr.nav.lanes.LaneBlock.row`): the
         sensor models write into them, and the run can navigate with the block's other runs.
+    parallel : bool
+        The accelerometer models on a second thread beside the gyros'
+        (:func:`linerr.sensors.corrupt_increments`); :func:`simulate` does, a Monte Carlo does
+        not (its processes fill the cores). The numbers are the same.
 
     Returns
     -------
@@ -628,11 +640,14 @@ def prepare_run(
                 sset,
                 draw,
                 gen,
+                parallel=parallel,
             )
             dth_align, dv_align = th_all[:n_align], v_all[:n_align]
             dtheta, dv = th_all[n_align:], v_all[n_align:]
         else:
-            dtheta, dv = corrupt_increments(dtheta, dv, dt, sset, draw, gen, out=out)
+            dtheta, dv = corrupt_increments(
+                dtheta, dv, dt, sset, draw, gen, out=out, parallel=parallel
+            )
         dtheta = np.ascontiguousarray(dtheta, dtype=float)
         dv = np.ascontiguousarray(dv, dtype=float)
     elif only is not None or scale is not None:

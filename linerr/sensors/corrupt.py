@@ -53,6 +53,8 @@ interval, integrated over the interval, starting in steady state:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -265,7 +267,7 @@ def _given_markov(seq: Array | None, n: int, sigma: Array, label: str) -> Array 
     return arr
 
 
-def gyro_chain(
+def _gyro_call(
     dth: Array,
     dv: Array,
     dt: float,
@@ -273,75 +275,48 @@ def gyro_chain(
     rng: np.random.Generator | None,
     markov: Array | None = None,
     out: Array | None = None,
-) -> Array:
-    """Gyro output increments (internal), into ``out`` when given."""
-
+) -> Callable[[], Array]:
+    """Draw the gyro chain's random numbers now (random walk, then bias instability) and
+    return the call of its kernel, which gives the output increments (into ``out`` when given;
+    it releases the GIL, so a thread can run it)."""
     b0, b1, beta = _lag_arrays(c.g_tau, dt)
     wdot = np.gradient(dth / dt, dt, axis=0) if c.g_J.any() and len(dth) > 1 else _EMPTY
     noise = _noise(rng, len(dth), c.g_arw, "gyro")
     if markov is None:
         markov = _markov(rng, len(dth), dt, c.g_gm, c.g_gm_tau, "gyro")
-    out, total = kernel("gyro_kernel")(
-        dth,
-        dv,
-        dt,
-        c.g_mis,
-        b0,
-        b1,
-        beta,
-        c.g_bias,
-        c.g_D,
-        c.g_E,
-        c.g_K,
-        c.g_J,
-        wdot,
-        c.g_arw,
-        noise,
-        c.g_w,
-        c.g_q0,
-        c.g_sf,
-        markov,
-        np.empty_like(dth) if out is None else out,
-    )
-    _check_sum(total, dth, "delta_theta")
-    return out
+    args = (dth, dv, dt, c.g_mis, b0, b1, beta, c.g_bias, c.g_D, c.g_E, c.g_K, c.g_J, wdot,
+            c.g_arw, noise, c.g_w, c.g_q0, c.g_sf, markov)  # fmt: skip
+
+    def run() -> Array:
+        result, total = kernel("gyro_kernel")(*args, np.empty_like(dth) if out is None else out)
+        _check_sum(total, dth, "delta_theta")
+        return result
+
+    return run
 
 
-def accel_chain(
+def _accel_call(
     dv: Array,
     dt: float,
     c: _Coefficients,
     rng: np.random.Generator | None,
     markov: Array | None = None,
     out: Array | None = None,
-) -> Array:
-    """Accelerometer output increments (internal), into ``out`` when given."""
-
+) -> Callable[[], Array]:
+    """The accelerometer chain's draws now and its kernel's call (as :func:`_gyro_call`)."""
     b0, b1, beta = _lag_arrays(c.a_tau, dt)
     noise = _noise(rng, len(dv), c.a_vrw, "accelerometer")
     if markov is None:
         markov = _markov(rng, len(dv), dt, c.a_gm, c.a_gm_tau, "accelerometer")
-    out, total = kernel("accel_kernel")(
-        dv,
-        dt,
-        c.a_limit,
-        c.a_mis,
-        b0,
-        b1,
-        beta,
-        c.a_bias,
-        c.a_vrw,
-        noise,
-        c.a_nl,
-        c.a_cc,
-        c.a_w,
-        c.a_q0,
-        c.a_sf,
-        markov,
-        np.empty_like(dv) if out is None else out,
-    )
-    _check_sum(total, dv, "delta_v")
-    return out
+    args = (dv, dt, c.a_limit, c.a_mis, b0, b1, beta, c.a_bias, c.a_vrw, noise, c.a_nl, c.a_cc,
+            c.a_w, c.a_q0, c.a_sf, markov)  # fmt: skip
+
+    def run() -> Array:
+        result, total = kernel("accel_kernel")(*args, np.empty_like(dv) if out is None else out)
+        _check_sum(total, dv, "delta_v")
+        return result
+
+    return run
 
 
 def corrupt_increments(
@@ -354,6 +329,7 @@ def corrupt_increments(
     *,
     markov: tuple[Array, Array] | None = None,
     out: tuple[Array, Array] | None = None,
+    parallel: bool = False,
 ) -> tuple[Array, Array]:
     """Turn exact IMU increments into sensor outputs with the drawn errors (eqs. 14-24).
 
@@ -382,6 +358,10 @@ def corrupt_increments(
         C-contiguous float64 (N, 3) arrays to write the gyro and accelerometer outputs into
         (e.g. rows of a block of runs that navigate together); they are returned. Default new
         arrays.
+    parallel : bool
+        Run the accelerometer kernel on a second thread beside the gyros' (the kernels release
+        the GIL; the random numbers are drawn first, in the order above, so the outputs are the
+        same). For one run where the user waits; a pool of runs already fills the cores.
 
     Returns
     -------
@@ -415,9 +395,14 @@ def corrupt_increments(
                 f"{type(out).__name__}"
             )
         g_out, a_out = (_check_out(x, dth.shape, n) for x, n in zip(out, _OUT_NAMES, strict=True))
-    gyro = gyro_chain(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
-    accel = accel_chain(dv, float(dt), coeffs, rng, a_seq, a_out)
-    return gyro, accel
+    # every random number is drawn before either kernel runs, in the documented order
+    gyro = _gyro_call(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
+    accel = _accel_call(dv, float(dt), coeffs, rng, a_seq, a_out)
+    if not parallel:
+        return gyro(), accel()
+    with ThreadPoolExecutor(1, "linerr-accelerometers") as pool:
+        accel_out = pool.submit(accel)
+        return gyro(), accel_out.result()
 
 
 _OUT_NAMES = ("out[0] (gyro)", "out[1] (accelerometer)")

@@ -343,6 +343,45 @@ def test_same_seed_same_output(stream_10min):
     np.testing.assert_array_equal(a[1], b[1])
 
 
+def test_parallel_and_in_place_outputs_are_the_same_numbers(full_set, stream_10min):
+    """The accelerometer kernel on a second thread, and outputs written into given arrays,
+    change no number: with random walks and bias instabilities on both triads, the draws
+    happen in the documented order before either kernel runs."""
+    dth, dv, dt = stream_10min
+    sset = SensorSet(
+        "everything+gm",
+        (
+            *full_set.sources,
+            SourceSpec("gyro.bias_instability.x", 1e-6, correlation_time=30.0),
+            SourceSpec("accel.bias_instability.y", 1e-4, correlation_time=60.0),
+        ),
+    )
+    draw = make_draw(sset, mode="random", rng=np.random.default_rng(2))
+    serial = corrupt_increments(dth, dv, dt, sset, draw, np.random.default_rng(8))
+    parallel = corrupt_increments(dth, dv, dt, sset, draw, np.random.default_rng(8), parallel=True)
+    into = (np.full_like(dth, np.nan), np.full_like(dv, np.nan))
+    given = corrupt_increments(dth, dv, dt, sset, draw, np.random.default_rng(8), out=into)
+    assert np.shares_memory(given[0], into[0])
+    assert np.shares_memory(given[1], into[1])
+    for got in (parallel, given):
+        np.testing.assert_array_equal(got[0], serial[0])
+        np.testing.assert_array_equal(got[1], serial[1])
+
+
+def test_bad_output_arrays_are_refused(stream_10min):
+    s = load_sensor_set("thesis-laser")
+    dth, dv, dt = stream_10min
+    rng = np.random.default_rng(1)
+    good = np.empty_like(dth)
+    with pytest.raises(LinerrError, match="out must be a pair"):
+        corrupt_increments(dth, dv, dt, s, make_draw(s), rng, out=good)  # type: ignore[arg-type]
+    with pytest.raises(LinerrError, match=r"out\[1\] \(accelerometer\) must be .* shape"):
+        corrupt_increments(dth, dv, dt, s, make_draw(s), rng, out=(good, np.empty((5, 3))))
+    strided = np.empty((len(dth), 6))[:, :3]
+    with pytest.raises(LinerrError, match=r"out\[0\] \(gyro\).*C-contiguous False"):
+        corrupt_increments(dth, dv, dt, s, make_draw(s), rng, out=(strided, good))
+
+
 # --- draws -------------------------------------------------------------------------------------
 
 
