@@ -40,6 +40,7 @@ from linerr.nav.polesafe import ground_position_error_from_ecef
 from linerr.nav.result import EULER_PITCH_LIMIT, OUTPUT_NAMES, SimulationResult
 from linerr.nav.truth import TruthSamples, cached_truth_samples
 from linerr.profile.trajectory import TrajectoryLike
+from linerr.scratch import thread_buffer
 from linerr.vertical import VerticalChannel
 
 __all__ = [
@@ -498,9 +499,17 @@ def simulate(
         initial=initial,
         gravity=gravity,
         truth=truth,
+        out=None if _is_ideal(sensor_set) else _scratch_rows(trajectory),
         parallel=True,
     )
     return finish_run(run, navigate([run.nav])[0])
+
+
+def _scratch_rows(trajectory: TrajectoryLike) -> tuple[FloatArray, FloatArray]:
+    """This thread's scratch arrays for one run's measured increments (they live only until
+    :func:`simulate` returns: the result keeps the errors, not the increments)."""
+    shape = (int(np.shape(trajectory.delta_theta)[0]), 3)
+    return thread_buffer("measured delta_theta", shape), thread_buffer("measured delta_v", shape)
 
 
 @dataclass(frozen=True)

@@ -63,6 +63,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from linerr._native import kernel
 from linerr.errors import LinerrError
+from linerr.scratch import thread_buffer
 from linerr.sensors.draw import CENTRED_PHASE, Draw
 from linerr.sensors.normals import standard_normals
 from linerr.sensors.spec import SensorSet
@@ -229,7 +230,8 @@ def _noise(rng: np.random.Generator | None, n: int, density: Array, label: str) 
             f"corrupt_increments: {label} random walk is on; pass an explicit rng "
             f"(numpy.random.Generator)"
         )
-    return standard_normals(rng, (n, 3))
+    # a temporary of this call only (the kernel reads it): this thread's scratch array
+    return standard_normals(rng, (n, 3), thread_buffer(f"random walk normals, {label}", (n, 3)))
 
 
 _EMPTY = np.zeros((0, 3))

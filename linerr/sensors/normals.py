@@ -56,7 +56,11 @@ def _kernel_is_numpy() -> bool:
     return _state["ok"]
 
 
-def standard_normals(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float64]:
+def standard_normals(
+    rng: np.random.Generator,
+    shape: tuple[int, ...],
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
     """``rng.standard_normal(shape)``: the same numbers, and ``rng`` left in the same state.
 
     Parameters
@@ -65,15 +69,21 @@ def standard_normals(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArra
         Any generator; an SFC64 one is drawn from by the compiled kernel.
     shape : tuple of int
         Shape of the result.
+    out : ndarray, optional
+        A C-contiguous float64 array of ``shape`` to fill (default a new one).
 
     Returns
     -------
     ndarray
-        Standard normals (dimensionless), filled in C order.
+        Standard normals (dimensionless), filled in C order (``out`` when given).
     """
-    bit_generator = rng.bit_generator
-    if type(bit_generator) is np.random.SFC64 and _kernel_is_numpy():
+    if out is None:
         out = np.empty(shape)
-        if _draw(bit_generator, out.reshape(-1)):
-            return out
-    return rng.standard_normal(shape)
+    elif out.shape != shape or out.dtype != np.float64 or not out.flags.c_contiguous:
+        raise ValueError(f"standard_normals: out must be C-contiguous float64 of shape {shape}")
+    bit_generator = rng.bit_generator
+    sfc64 = type(bit_generator) is np.random.SFC64 and _kernel_is_numpy()
+    if sfc64 and _draw(bit_generator, out.reshape(-1)):
+        return out
+    rng.standard_normal(out=out)
+    return out

@@ -53,3 +53,16 @@ def test_a_kernel_that_disagrees_with_numpy_is_not_used(monkeypatch: pytest.Monk
     ref = np.random.Generator(np.random.SFC64(3))
     assert np.array_equal(normals.standard_normals(ours, (4, 3)), ref.standard_normal((4, 3)))
     assert normals._state == {"ok": False}
+
+
+@pytest.mark.parametrize("bit_generator", [np.random.SFC64, np.random.PCG64])
+def test_filling_a_given_array_is_the_same_numbers(bit_generator: type) -> None:
+    ours = np.random.Generator(bit_generator(3))
+    ref = np.random.Generator(bit_generator(3))
+    out = np.full((1000, 3), np.nan)
+    got = normals.standard_normals(ours, (1000, 3), out)
+    assert got is out
+    assert np.array_equal(out, ref.standard_normal((1000, 3)))
+    assert np.array_equal(ours.random(3), ref.random(3))
+    with pytest.raises(ValueError, match=r"C-contiguous float64 of shape \(1000, 3\)"):
+        normals.standard_normals(ours, (1000, 3), np.empty((3, 1000)).T)
