@@ -477,7 +477,7 @@ class Scenario:
         """Return the parsed profile (:func:`linerr.profile.parse_profile`)."""
         from linerr.profile import parse_profile
 
-        return parse_profile(self.profile_raw, where=f"{self.source}: profile")
+        return parse_profile(self.profile_raw, where=f"{self.source}: profile", earth=self.earth())
 
     def sensors(self) -> Any:
         """Return the sensor set (:func:`linerr.sensors.load_sensor_set`)."""

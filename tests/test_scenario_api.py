@@ -69,3 +69,14 @@ def test_budget_and_simulate_honour_a_given_alignment(tmp_path: Path) -> None:
         res.errors["horizontal_position"][0], np.hypot(10.0, 10.0), rtol=1e-6
     )
     np.testing.assert_allclose(lin["horizontal_position"][0], np.hypot(10.0, 10.0), rtol=1e-9)
+
+
+def test_a_scenario_builds_its_profile_controls_once() -> None:
+    """The parse test-builds the profile with the scenario's earth gravity at the start, the
+    build its trajectory reuses (a command used to build it twice: about 40 ms)."""
+    from linerr.profile import controls
+
+    controls._BUILT.clear()
+    sc = load_scenario("thesis")
+    sc.trajectory()
+    assert len(controls._BUILT) == 1

@@ -30,10 +30,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from linerr.errors import LinerrError, ScenarioError
 from linerr.units import parse_quantity
+
+if TYPE_CHECKING:
+    from linerr.earth import EarthModel
 
 __all__ = [
     "DEFAULTS",
@@ -492,7 +495,9 @@ def _validate(seg: SegmentSpec) -> None:
         _check_range(seg, "to_gamma", -MAX_FLIGHT_PATH, MAX_FLIGHT_PATH, "deg", deg)
 
 
-def parse_profile(raw: Mapping[str, Any], *, where: str = "profile") -> ProfileSpec:
+def parse_profile(
+    raw: Mapping[str, Any], *, where: str = "profile", earth: EarthModel | None = None
+) -> ProfileSpec:
     """Parse and validate the ``[profile]`` table of a scenario.
 
     Parameters
@@ -503,13 +508,17 @@ def parse_profile(raw: Mapping[str, Any], *, where: str = "profile") -> ProfileS
         ``segment`` (an array of tables), plus optional ``name`` and ``description``.
     where : str
         Key path prefix used in error messages.
+    earth : EarthModel, optional
+        The earth model the profile will be flown in: the test build uses its gravity at the
+        start point (:func:`reference_gravity`), which is the build a trajectory in it reuses
+        (:func:`linerr.profile.controls.build_controls` remembers it). Default standard gravity.
 
     Returns
     -------
     ProfileSpec
-        The parsed profile. The segments are also test-built (controls with standard gravity) so
-        that infeasible segments (underground, over the load-factor limit, transitions that do
-        not fit) are reported here, naming the segment index and key.
+        The parsed profile. The segments are also test-built (controls with the gravity above)
+        so that infeasible segments (underground, over the load-factor limit, transitions that
+        do not fit) are reported here, naming the segment index and key.
 
     Raises
     ------
@@ -567,5 +576,18 @@ def parse_profile(raw: Mapping[str, Any], *, where: str = "profile") -> ProfileS
     )
     from linerr.profile.controls import build_controls
 
-    build_controls(spec, g_ref=9.80665)
+    g_ref = STANDARD_GRAVITY if earth is None else reference_gravity(earth, start)
+    build_controls(spec, g_ref=g_ref)
     return spec
+
+
+STANDARD_GRAVITY = 9.80665
+"""m/s^2: the test build's gravity when no earth model is given."""
+
+
+def reference_gravity(earth: EarthModel, start: StartSpec) -> float:
+    """The gravity magnitude (m/s^2) a profile's controls are built with in an earth model:
+    the model's gravity at the start point (coordination bank, turn rates, load factors)."""
+    import numpy as np
+
+    return float(np.linalg.norm(earth.gravity_n(start.lat, start.alt)))

@@ -40,7 +40,13 @@ from linerr.errors import LinerrError
 from linerr.frames import earth_rate_n, transport_rate_n
 from linerr.profile.atmosphere import mach_from_speed
 from linerr.profile.controls import Controls, SegmentSpan, build_controls
-from linerr.profile.segments import MAX_DURATION, MAX_SAMPLES, ProfileSpec, check_sample_count
+from linerr.profile.segments import (
+    MAX_DURATION,
+    MAX_SAMPLES,
+    ProfileSpec,
+    check_sample_count,
+    reference_gravity,
+)
 
 __all__ = [
     "INCREMENT_NODES",
@@ -744,7 +750,7 @@ def generate_trajectory(
         )
     if duration is not None:  # before the controls: an extension costs memory in proportion
         check_sample_count(duration, sensor_rate)
-    g_ref = float(np.linalg.norm(earth.gravity_n(profile.start.lat, profile.start.alt)))
+    g_ref = reference_gravity(earth, profile.start)
     controls = build_controls(profile, g_ref=g_ref, duration=duration)
     model = TruthModel.build(controls, earth, profile.start.lat, profile.start.lon)
     if not controls.t_end <= MAX_DURATION:
