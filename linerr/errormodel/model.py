@@ -38,6 +38,7 @@ __all__ = [
     "euler_rate_matrix",
     "output_matrices",
     "system_matrices",
+    "used_samples",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -411,6 +412,34 @@ class ErrorModel:
         return int(self.F.shape[0])
 
 
+def used_samples(n_intervals: int, sensor_rate: float, output_rate: Any) -> int:
+    """Sensor intervals the model uses: whole output steps (the last partial one is dropped).
+
+    Parameters
+    ----------
+    n_intervals : int
+        Sensor intervals of the trajectory.
+    sensor_rate, output_rate : float
+        Hz; the output rate must divide the sensor rate.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    LinerrError
+        For a rate that does not divide the sensor rate or fewer intervals than one step.
+    """
+    m = _ratio(float(sensor_rate), output_rate)
+    if n_intervals // m < 1:
+        raise LinerrError(
+            f"trajectory has {n_intervals} sensor intervals, fewer than one output step "
+            f"({m} intervals at output_rate = {output_rate!r} Hz)"
+        )
+    return (n_intervals // m) * m
+
+
 def _ratio(sensor_rate: float, output_rate: Any) -> int:
     if not (
         isinstance(output_rate, int | float) and math.isfinite(output_rate) and output_rate > 0
@@ -467,14 +496,9 @@ def build_error_model(
     m = _ratio(sensor_rate, output_rate)
     dtheta = np.ascontiguousarray(trajectory.delta_theta, dtype=float)
     dv = np.ascontiguousarray(trajectory.delta_v, dtype=float)
-    n_steps = dtheta.shape[0] // m
-    if n_steps < 1:
-        raise LinerrError(
-            f"trajectory has {dtheta.shape[0]} sensor intervals, fewer than one output step "
-            f"({m} intervals at output_rate = {output_rate!r} Hz)"
-        )
+    n = used_samples(dtheta.shape[0], sensor_rate, output_rate)
+    n_steps = n // m
     vc = default_vertical(earth) if vertical is None else vertical
-    n = n_steps * m
     dt = 1.0 / sensor_rate
     T = m * dt
     quat = np.ascontiguousarray(trajectory.quat_nb[: n + 1], dtype=float)

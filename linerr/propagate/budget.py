@@ -6,7 +6,6 @@ import math
 import warnings
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,7 @@ from linerr.errormodel.model import (
     ErrorModel,
     TrajectoryLike,
     build_error_model,
+    used_samples,
 )
 from linerr.errors import LinerrError
 from linerr.propagate.covariance import (
@@ -352,22 +352,50 @@ def error_budget(
     -------
     ErrorBudget
     """
-    model = build_error_model(trajectory, output_rate=output_rate, vertical=vertical)
     sset = None
     if sensor_set is not None:
         from linerr.sensors import load_sensor_set
 
         sset = load_sensor_set(sensor_set) if isinstance(sensor_set, str | dict) else sensor_set
-    if inputs is None and sset is not None:
-        from linerr.sensors import error_inputs
+    with ThreadPoolExecutor(1, "linerr-budget") as pool:
+        # the sensors' per-source inputs on the other core while this thread discretizes the
+        # model (the two need only the trajectory); then the quantizers' modes there, beside
+        # the responses and the other noise sources (the kernels release the GIL)
+        pending = None
+        if inputs is None and sset is not None:
+            from linerr.sensors import error_inputs
 
-        n = model.n_samples
-        inputs = error_inputs(
-            np.asarray(trajectory.delta_theta)[:n],
-            np.asarray(trajectory.delta_v)[:n],
-            1.0 / model.sensor_rate,
-            sset,
-        )
+            sensor_rate = float(trajectory.sensor_rate)
+            n = used_samples(int(np.shape(trajectory.delta_theta)[0]), sensor_rate, output_rate)
+            pending = pool.submit(
+                error_inputs,
+                np.asarray(trajectory.delta_theta)[:n],
+                np.asarray(trajectory.delta_v)[:n],
+                1.0 / sensor_rate,
+                sset,
+            )
+        model = build_error_model(trajectory, output_rate=output_rate, vertical=vertical)
+        if pending is not None:
+            inputs = pending.result()
+        return _budget_of(
+            trajectory, model, sset, inputs, pool,
+            init_tolerances=init_tolerances, alignment=alignment, gravity=gravity, baro=baro,
+        )  # fmt: skip
+
+
+def _budget_of(
+    trajectory: TrajectoryLike,
+    model: ErrorModel,
+    sset: Any,
+    inputs: Any,
+    pool: ThreadPoolExecutor,
+    *,
+    init_tolerances: Mapping[str, float] | None,
+    alignment: Any,
+    gravity: Any,
+    baro: Any,
+) -> ErrorBudget:
+    """:func:`error_budget` once the model and the sensors' inputs are made."""
     amap = None
     if alignment is not None and alignment.mode == "given":
         init_tolerances = {**alignment.init_tolerances(), **dict(init_tolerances or {})}
@@ -392,37 +420,35 @@ def error_budget(
     baro_in = baro_inputs(trajectory, model, baro)
     table = build_source_table(inputs, init_tolerances, grav, baro_in)
     quant_initial = quantization_initial_states(model, amap) or None
-    with ExitStack() as stack:
-        quantization = None
-        if "quantization" in table.kinds:
-            # the quantizers' modes (a third of the work) on the other core, while this thread
-            # does the responses and the other noise sources: the kernel releases the GIL
-            pool = stack.enter_context(ThreadPoolExecutor(1, "linerr-quantization"))
-            quantization = pool.submit(
-                quantization_contributions, model, inputs, table, quant_initial
-            ).result
-        responses = propagate(
-            model,
-            inputs,
-            sources=table,
-            initial_state=initial_states(model, amap) or None,
-            baro=baro_in,
-        )
-        covariance = propagate_covariance_budget(
-            model,
-            inputs,
-            responses,
-            grav,
-            markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
-            quantization_initial=quant_initial,
-            quantization=quantization,
-        )
+    quantization = None
+    if "quantization" in table.kinds:
+        # the quantizers' modes (a third of the work) on the other core, while this thread
+        # does the responses and the other noise sources: the kernel releases the GIL
+        quantization = pool.submit(
+            quantization_contributions, model, inputs, table, quant_initial
+        ).result
+    responses = propagate(
+        model,
+        inputs,
+        sources=table,
+        initial_state=initial_states(model, amap) or None,
+        baro=baro_in,
+    )
+    covariance = propagate_covariance_budget(
+        model,
+        inputs,
+        responses,
+        grav,
+        markov_initial=markov_initial_states(model, amap, inputs, grav) or None,
+        quantization_initial=quant_initial,
+        quantization=quantization,
+    )
     if amap is not None:
         covariance = add_alignment_residuals(model, covariance, amap)
     result = ErrorBudget(model, responses, covariance, alignment, amap)
     validity = result.validity
     if not validity.valid:
-        warnings.warn(validity.message(), LinearityWarning, stacklevel=2)
+        warnings.warn(validity.message(), LinearityWarning, stacklevel=3)  # error_budget's caller
     return result
 
 

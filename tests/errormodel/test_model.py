@@ -215,3 +215,15 @@ def test_output_rate_5hz_agrees_with_1hz(still_earth):
     floor = 1e-9 * np.max(scale, axis=1, keepdims=True)
     rel = np.max(np.abs(a - b), axis=0) / np.maximum(scale, floor)
     assert np.max(rel) <= 1e-6
+
+
+def test_used_samples_are_whole_output_steps() -> None:
+    from linerr.errormodel.model import used_samples
+    from linerr.errors import LinerrError
+
+    assert used_samples(90_049, 50.0, 1.0) == 90_000
+    assert used_samples(90_000, 50.0, 10.0) == 90_000
+    with pytest.raises(LinerrError, match="must divide the sensor rate"):
+        used_samples(90_000, 50.0, 3.0)
+    with pytest.raises(LinerrError, match="fewer than one output step"):
+        used_samples(49, 50.0, 1.0)
