@@ -397,13 +397,19 @@ def corrupt_increments(
                 f"{type(out).__name__}"
             )
         g_out, a_out = (_check_out(x, dth.shape, n) for x, n in zip(out, _OUT_NAMES, strict=True))
-    # every random number is drawn before either kernel runs, in the documented order
-    gyro = _gyro_call(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
-    accel = _accel_call(dv, float(dt), coeffs, rng, a_seq, a_out)
     if not parallel:
+        gyro = _gyro_call(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
+        accel = _accel_call(dv, float(dt), coeffs, rng, a_seq, a_out)
         return gyro(), accel()
+    # the random numbers in the documented order, gyros first, before the kernels that use
+    # them; accelerometers that draw none start first, beside the gyros' draws
+    accel_draws = coeffs.a_vrw.any() or (a_seq is None and coeffs.a_gm.any())
     with ThreadPoolExecutor(1, "linerr-accelerometers") as pool:
-        accel_out = pool.submit(accel)
+        if not accel_draws:
+            accel_out = pool.submit(_accel_call(dv, float(dt), coeffs, rng, a_seq, a_out))
+        gyro = _gyro_call(dth, dv, float(dt), coeffs, rng, g_seq, g_out)
+        if accel_draws:
+            accel_out = pool.submit(_accel_call(dv, float(dt), coeffs, rng, a_seq, a_out))
         return gyro(), accel_out.result()
 
 

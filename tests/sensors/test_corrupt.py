@@ -366,6 +366,13 @@ def test_parallel_and_in_place_outputs_are_the_same_numbers(full_set, stream_10m
     for got in (parallel, given):
         np.testing.assert_array_equal(got[0], serial[0])
         np.testing.assert_array_equal(got[1], serial[1])
+    # accelerometers that draw nothing (thesis-laser) start before the gyros' draws
+    laser = load_sensor_set("thesis-laser")
+    draw = make_draw(laser, mode="random", rng=np.random.default_rng(4))
+    serial = corrupt_increments(dth, dv, dt, laser, draw, np.random.default_rng(6))
+    parallel = corrupt_increments(dth, dv, dt, laser, draw, np.random.default_rng(6), parallel=True)
+    np.testing.assert_array_equal(parallel[0], serial[0])
+    np.testing.assert_array_equal(parallel[1], serial[1])
 
 
 def test_bad_output_arrays_are_refused(stream_10min):
