@@ -23,12 +23,24 @@ from numpy.typing import NDArray
 
 from linerr._native import kernel
 
-__all__ = ["NAV_LANES", "LaneBlock", "NavigatorInputs", "NavigatorStates", "navigate"]
+__all__ = [
+    "LANE_BLOCK_MAX_BYTES",
+    "NAV_LANES",
+    "LaneBlock",
+    "NavigatorInputs",
+    "NavigatorStates",
+    "navigate",
+]
 
 FloatArray = NDArray[np.float64]
 
 NAV_LANES = 16
 """Runs the navigation kernel computes in one vector pass (4 AVX2 doubles, 4 interleaved)."""
+
+LANE_BLOCK_MAX_BYTES = 256 * 2**20
+"""Largest lane block (bytes): runs of more samples than fit 16 to a block of this size
+(about 111 min at 50 Hz) navigate one at a time, as before the lanes, so that a long mission's
+Monte Carlo does not hold 16 runs' increments per process (1.1 GB at 8 h)."""
 
 _PAD_FROM = 10
 """A short batch of at least this many runs navigates as a full one (the unused lanes compute
@@ -97,13 +109,21 @@ class LaneBlock:
     ----------
     n_samples : int
         Sensor samples per run.
+
+    Attributes
+    ----------
+    lanes : int
+        Rows: :data:`NAV_LANES`, or 1 when 16 runs' increments would pass
+        :data:`LANE_BLOCK_MAX_BYTES` (the runs then navigate one at a time).
     """
 
     def __init__(self, n_samples: int) -> None:
+        per_run = 2 * 3 * 8 * int(n_samples)
+        self.lanes = NAV_LANES if NAV_LANES * per_run <= LANE_BLOCK_MAX_BYTES else 1
         # zeros: a short batch's unused rows navigate too (their results are dropped), from
         # finite numbers
-        self.dtheta = np.zeros((NAV_LANES, n_samples, 3))
-        self.dv = np.zeros((NAV_LANES, n_samples, 3))
+        self.dtheta = np.zeros((self.lanes, n_samples, 3))
+        self.dv = np.zeros((self.lanes, n_samples, 3))
 
     @property
     def n_samples(self) -> int:
@@ -186,7 +206,7 @@ def navigate(
     for run in runs[1:]:
         if not _same_shared(run.shared, runs[0].shared):
             raise ValueError("navigate: the runs of a batch must share dt, rates, algorithm, earth")
-    if block is None or len(runs) < _PAD_FROM:
+    if block is None or len(runs) < _PAD_FROM or block.lanes < NAV_LANES:
         out = []
         for r, run in enumerate(runs):
             if block is not None and _in_row(run, block, r):
@@ -195,8 +215,8 @@ def navigate(
                 dth, dv = run.dtheta[None], run.dv[None]
             out.extend(_run_kernel(dth, dv, [run], 1))
         return out
-    if len(runs) > NAV_LANES:
-        raise ValueError(f"navigate: {len(runs)} runs for a block of {NAV_LANES} lanes")
+    if len(runs) > block.lanes:
+        raise ValueError(f"navigate: {len(runs)} runs for a block of {block.lanes} lanes")
     for r, run in enumerate(runs):
         if not _in_row(run, block, r):
             raise ValueError(f"navigate: run {r}'s increments are not row {r} of the block")

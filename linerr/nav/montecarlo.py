@@ -362,7 +362,8 @@ _BLOCKS: dict[int, LaneBlock] = {}  # this process's lane block, reused chunk af
 
 def _lane_block(n_samples: int) -> LaneBlock:
     """The process's :class:`LaneBlock` for runs of ``n_samples`` (one kept: 69 MB for the
-    30-min thesis mission; fresh memory would cost its page faults every chunk)."""
+    30-min thesis mission, at most ``LANE_BLOCK_MAX_BYTES``; fresh memory would cost its page
+    faults every chunk)."""
     block = _BLOCKS.get(n_samples)
     if block is None:
         _BLOCKS.clear()
@@ -384,8 +385,9 @@ def _run_into(job: MonteCarloJob, i0: int, i1: int, out: FloatArray) -> None:
     )
     truth = truth_samples(job.trajectory, spn, npo)  # the same for every run of the job
     block = _lane_block(int(np.shape(job.trajectory.delta_theta)[0]))
-    for b0 in range(i0, i1, NAV_LANES):
-        runs = [_prepare(job, i, truth, block, i - b0) for i in range(b0, min(b0 + NAV_LANES, i1))]
+    for b0 in range(i0, i1, block.lanes):
+        b1 = min(b0 + block.lanes, i1)
+        runs = [_prepare(job, i, truth, block, i - b0) for i in range(b0, b1)]
         states = navigate([r.nav for r in runs], block)
         for j, (run, st) in enumerate(zip(runs, states, strict=True)):
             res = finish_run(run, st)

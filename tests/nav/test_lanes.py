@@ -59,3 +59,19 @@ def test_refusals(trajectory: Any) -> None:
     with pytest.raises(ValueError, match="run 11's increments are not row 11"):
         navigate([*runs[:11], runs[0]], block)
     assert navigate([]) == []
+
+
+def test_a_long_mission_navigates_one_run_at_a_time(
+    trajectory: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A block whose 16 rows would pass LANE_BLOCK_MAX_BYTES has one row; its runs navigate
+    one by one, with the same numbers."""
+    from linerr.nav import lanes
+
+    n = int(np.shape(trajectory.delta_theta)[0])
+    monkeypatch.setattr(lanes, "LANE_BLOCK_MAX_BYTES", 16 * 48 * n - 1)
+    block = LaneBlock(n)
+    assert block.lanes == 1
+    assert block.dtheta.shape == (1, n, 3)
+    run = _runs(trajectory, block, 1)
+    assert _same(navigate(run, block)[0], navigate(_runs(trajectory, None, 1))[0])
