@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from linerr.fileio import output_folder, save_figure, write_json, write_text
+from linerr.nav.montecarlo import DEFAULT_WORKERS
 from linerr.validate.metrics import NRMS_BAR, VALIDATION_OUTPUTS
 from linerr.validate.montecarlo import MC_OUTPUTS
 from linerr.validate.thesis import THESIS_DIFFERENCE_NOTE
@@ -325,8 +326,38 @@ def _markdown(result: Any, d: dict[str, Any], figs: dict[str, list[Path]], out: 
     return "\n".join(L) + "\n"
 
 
+_FIGURES = {
+    "overlay": _fig_overlays,  # the largest first: it sets the pool's finish
+    "heatmap": _fig_heatmap,
+    "mc": _fig_mc,
+    "analytic": _fig_analytic,
+}
+
+
+def _draw_figure(shared: tuple[Any, Path], name: str) -> list[Path]:  # in a pool worker
+    result, out = shared
+    return _FIGURES[name](result, out)
+
+
+def _draw_figures(result: Any, out: Path, workers: int) -> dict[str, list[Path]]:
+    """Every figure of the report, on ``workers`` processes (:func:`linerr.pool.pool_map`):
+    matplotlib's drawing and PNG encoding are most of the report's time."""
+    names = list(_FIGURES)
+    if workers <= 1:
+        return {name: _FIGURES[name](result, out) for name in names}
+    from linerr.pool import pool_map
+
+    drawn = {names[i]: paths for i, paths in pool_map(_draw_figure, (result, out), names, workers)}
+    return {name: drawn[name] for name in names}
+
+
 def write_validation_report(
-    result: Any, out_dir: str | Path, *, units: str = "report", force: bool = False
+    result: Any,
+    out_dir: str | Path,
+    *,
+    units: str = "report",
+    force: bool = False,
+    workers: int = DEFAULT_WORKERS,
 ) -> Path:
     """Write ``validation.md``, ``validation.json`` and ``figures/*.png`` into ``out_dir``.
 
@@ -343,6 +374,8 @@ def write_validation_report(
         Units of the tables and the JSON.
     force : bool
         Write into a folder that holds files linerr did not write (they are kept).
+    workers : int
+        Processes that draw the four figures (1: in this process); the same files either way.
 
     Returns
     -------
@@ -357,12 +390,7 @@ def write_validation_report(
     d = result.to_dict(units)
     with output_folder(out_dir, kind="validation", force=force) as out:
         (out / "figures").mkdir()
-        figs = {
-            "overlay": _fig_overlays(result, out),
-            "heatmap": _fig_heatmap(result, out),
-            "mc": _fig_mc(result, out),
-            "analytic": _fig_analytic(result, out),
-        }
+        figs = _draw_figures(result, out, workers)
         write_json(out / "validation.json", d)
         write_text(out / "validation.md", _markdown(result, d, figs, out))
     return Path(out_dir) / "validation.md"

@@ -70,6 +70,12 @@ def test_json_schema(reduced, tmp_path):
     assert (tmp_path / "out" / "validation.json").exists()
     assert (tmp_path / "out" / "figures" / "monte_carlo.png").stat().st_size > 1000
     assert "Thesis comparison" in md.read_text()
+    # the figures drawn in this process instead of the pool: the same files, byte for byte
+    one = write_validation_report(reduced, tmp_path / "one", workers=1)
+    figures = [f"figures/{p.name}" for p in (md.parent / "figures").iterdir()]
+    assert len(figures) == 4
+    for name in ("validation.md", *figures):
+        assert (one.parent / name).read_bytes() == (md.parent / name).read_bytes(), name
 
 
 def test_bad_arguments():
