@@ -123,14 +123,67 @@ def normals_of_a_run_pcg64() -> None:
     np.random.default_rng(run_seed(1, 0)).standard_normal(_RUN_NORMALS)
 
 
+def simulate_30min_thesis_serial_sensors() -> None:
+    """simulate_30min_thesis with the accelerometer kernel after the gyros', on one thread
+    (what simulate does: prepare_run, navigate, finish_run; parallel=False)."""
+    import importlib
+
+    sim = importlib.import_module("linerr.nav.simulate")
+    tr = _trajectory()
+    run = sim.prepare_run(
+        tr,
+        _sensor_set(),
+        algorithm="thesis",
+        rng=np.random.default_rng(1),
+        out=sim._scratch_rows(tr),
+        parallel=False,
+    )
+    sim.finish_run(run, sim.navigate([run.nav])[0])
+
+
+@functools.cache
+def _lane_runs() -> tuple[Any, list[Any]]:
+    """16 Monte Carlo runs of the thesis mission prepared into one lane block."""
+    from linerr.nav import make_job
+    from linerr.nav.lanes import NAV_LANES, LaneBlock
+    from linerr.nav.montecarlo import _prepare, loop_steps, truth_samples
+
+    tr = _trajectory()
+    job = make_job(tr, _sensor_set(), seed=1)
+    spn, npo, _ = loop_steps(tr.sensor_rate, "thesis", None, 1.0)
+    truth = truth_samples(job.trajectory, spn, npo)
+    block = LaneBlock(int(np.shape(tr.delta_theta)[0]))
+    return block, [_prepare(job, i, truth, block, i).nav for i in range(NAV_LANES)]
+
+
+def navigate_16_runs_in_lanes() -> None:
+    """The navigation kernel on 16 prepared Monte Carlo runs at once (linerr.nav.lanes): per run,
+    divide by 16."""
+    from linerr.nav.lanes import navigate
+
+    block, runs = _lane_runs()
+    navigate(runs, block)
+
+
+def navigate_16_runs_one_by_one() -> None:
+    """The same 16 runs navigated one at a time (one lane each): the numbers are the same."""
+    from linerr.nav.lanes import navigate
+
+    _, runs = _lane_runs()
+    navigate(runs)
+
+
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "simulate_30min_thesis": simulate_30min_thesis,
     "simulate_30min_thesis_numba": simulate_30min_thesis_numba,
+    "simulate_30min_thesis_serial_sensors": simulate_30min_thesis_serial_sensors,
     "simulate_30min_thesis_mc_generator": simulate_30min_thesis_mc_generator,
     "simulate_30min_thesis_ideal": simulate_30min_thesis_ideal,
     "simulate_30min_exact_ideal": simulate_30min_exact_ideal,
     "corrupt_30min_all_terms": corrupt_30min_all_terms,
     "monte_carlo_1000_thesis": monte_carlo_1000_thesis,
+    "navigate_16_runs_in_lanes": navigate_16_runs_in_lanes,
+    "navigate_16_runs_one_by_one": navigate_16_runs_one_by_one,
     "normals_of_a_run_sfc64": normals_of_a_run_sfc64,
     "normals_of_a_run_kernel": normals_of_a_run_kernel,
     "normals_of_a_run_pcg64": normals_of_a_run_pcg64,
