@@ -35,7 +35,8 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 NAV_LANES = 16
-"""Runs the navigation kernel computes in one vector pass (4 AVX2 doubles, 4 interleaved)."""
+"""Runs the navigation kernel computes in one vector pass (with AVX2, as here: 4 doubles a vector,
+4 vectors interleaved; the compiler leaves fewer lanes scalar)."""
 
 LANE_BLOCK_MAX_BYTES = 256 * 2**20
 """Largest lane block (bytes): runs of more samples than fit 16 to a block of this size

@@ -676,7 +676,8 @@ def run_navigation(
     The runs share the sensor interval, the loop rates, the algorithm, the earth model and the
     vertical-channel gains; each lane's numbers are those of its run alone (the same operations
     in the same order). Several lanes fill the vector units in the thesis algorithm's
-    high-speed loop: 16 runs take about half the time per run of one.
+    high-speed loop: 16 runs take about two thirds of the time per run of one (4.2 against
+    6.7 ms for the 30-min thesis mission, `benchmarks/bench_nav.py` navigate_16_runs_*).
 
     Parameters
     ----------

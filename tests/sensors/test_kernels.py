@@ -147,19 +147,24 @@ def _configuration(rng: np.random.Generator, n: int, dt: float) -> tuple[tuple, 
     return gyro, accel
 
 
-@pytest.mark.parametrize("seed", range(24))
-def test_kernels_equal_the_per_sample_chain_bit_for_bit(seed: int) -> None:
-    gyro, accel = _configuration(np.random.default_rng(seed), N_SAMPLES, DT)
+def _assert_kernels_are_the_reference(gyro: tuple, accel: tuple) -> None:
+    """Both kernels, written into given arrays, equal their references bit for bit."""
     for name, reference, args in (
         ("gyro_kernel", gyro_reference, gyro),
         ("accel_kernel", accel_reference, accel),
     ):
         into = np.full_like(args[0], np.nan)
         out, total = kernel(name)(*args, into)
-        assert out is into or np.shares_memory(out, into), name  # written in place
+        assert np.shares_memory(out, into), name  # written in place
         want, want_total = reference(*args)
         np.testing.assert_array_equal(out, want, err_msg=name)
         assert total == want_total, name
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_kernels_equal_the_per_sample_chain_bit_for_bit(seed: int) -> None:
+    gyro, accel = _configuration(np.random.default_rng(seed), N_SAMPLES, DT)
+    _assert_kernels_are_the_reference(gyro, accel)
 
 
 def test_every_term_on_equals_the_reference() -> None:
@@ -175,13 +180,4 @@ def test_every_term_on_equals_the_reference() -> None:
             full, gyro[16], gyro[17], vec[2] * 1e-5)  # fmt: skip
     accel = (dv, DT, np.full(3, 98.0665), mats[0], *lag, accel[7] + 1e-4, accel[8], vec[1],
              np.full(3, 1e-5), mats[5], full, accel[13], accel[14], vec[2] * 1e-5)  # fmt: skip
-    for name, reference, args in (
-        ("gyro_kernel", gyro_reference, gyro),
-        ("accel_kernel", accel_reference, accel),
-    ):
-        into = np.full_like(args[0], np.nan)
-        out, total = kernel(name)(*args, into)
-        assert out is into or np.shares_memory(out, into), name  # written in place
-        want, want_total = reference(*args)
-        np.testing.assert_array_equal(out, want, err_msg=name)
-        assert total == want_total, name
+    _assert_kernels_are_the_reference(gyro, accel)
