@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -33,6 +34,7 @@ from linerr.errors import LinerrError
 from linerr.nav.montecarlo import (
     MonteCarloJob,
     make_job,
+    release_lane_block,
     run_chunk,
     run_generator,
     run_seed,
@@ -72,6 +74,16 @@ def sensor_set_fingerprint(sensor_set: Any) -> str:
 class _McJob:
     job: MonteCarloJob
     keep_histories: bool
+
+
+@contextmanager
+def _lane_block_released() -> Iterator[None]:
+    """Free this process's lane block when the chunks are done (the in-process backend runs
+    them here; other backends' workers keep theirs for their next chunks)."""
+    try:
+        yield
+    finally:
+        release_lane_block()
 
 
 def default_chunk_size(n_runs: int) -> int:
@@ -454,7 +466,7 @@ def monte_carlo(
     computed: list[int] = []
     backend_name = "none"
     if todo:
-        with open_backend(scheduler, workers=workers) as backend:
+        with open_backend(scheduler, workers=workers) as backend, _lane_block_released():
             backend_name = backend.name
             for _pos, chunk in backend.run(_mc_chunk, job, todo):
                 index = int(chunk["index"])

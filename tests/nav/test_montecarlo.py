@@ -134,3 +134,14 @@ def test_histories_are_handed_over_read_only_and_unshared(trajectory: Any) -> No
     for a in mc.histories.values():
         for b in mc.histories.values():
             assert a is b or not np.shares_memory(a, b)
+
+
+def test_an_in_process_monte_carlo_frees_its_lane_block(trajectory: Any) -> None:
+    import linerr.nav.montecarlo as mc_mod
+
+    monte_carlo(trajectory, "thesis-laser", 3, seed=2, workers=1)
+    assert mc_mod._BLOCKS == {}
+    run_chunk(make_job(trajectory, "thesis-laser", seed=2), 0, 2)
+    assert len(mc_mod._BLOCKS) == 1  # a chunk alone keeps it for the next chunk
+    mc_mod.release_lane_block()
+    assert mc_mod._BLOCKS == {}

@@ -125,3 +125,11 @@ def test_bad_inputs(short_trajectory: Any, tmp_path: Any) -> None:
         monte_carlo(short_trajectory, "thesis-laser", 4, seed=1, workers=0)
     with pytest.raises(LinerrError, match="does not exist in this sensor set"):
         monte_carlo(short_trajectory, "thesis-laser", 4, seed=1, only="gyro.nothing")
+
+
+def test_the_in_process_backend_frees_its_lane_block(short_trajectory) -> None:
+    """The runs' lane block (linerr.nav.lanes) is released when the chunks are done."""
+    from linerr.nav import montecarlo as nav_mc
+
+    monte_carlo(short_trajectory, "thesis-laser", 18, seed=3, scheduler="inprocess")
+    assert nav_mc._BLOCKS == {}
