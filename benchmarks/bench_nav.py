@@ -123,6 +123,15 @@ def normals_of_a_run_pcg64() -> None:
     np.random.default_rng(run_seed(1, 0)).standard_normal(_RUN_NORMALS)
 
 
+def normals_of_a_run_pcg64_kernel() -> None:
+    """The same PCG64 normals from the compiled kernel (linerr.sensors.normals): numpy's
+    numbers bit for bit."""
+    from linerr.nav import run_seed
+    from linerr.sensors.normals import standard_normals
+
+    standard_normals(np.random.default_rng(run_seed(1, 0)), _RUN_NORMALS)
+
+
 def simulate_30min_thesis_serial_sensors() -> None:
     """simulate_30min_thesis with the accelerometer kernel after the gyros', on one thread
     (what simulate does: prepare_run, navigate, finish_run; parallel=False)."""
@@ -187,6 +196,7 @@ BENCHMARKS: dict[str, Callable[[], None]] = {
     "normals_of_a_run_sfc64": normals_of_a_run_sfc64,
     "normals_of_a_run_kernel": normals_of_a_run_kernel,
     "normals_of_a_run_pcg64": normals_of_a_run_pcg64,
+    "normals_of_a_run_pcg64_kernel": normals_of_a_run_pcg64_kernel,
 }
 
 

@@ -153,6 +153,7 @@ KERNELS: dict[str, Kernel] = {
     ),
     "markov_ar1": _k(_SK, "(f8[2]) <- (f8[1], f8[2], f8[2])"),
     "sfc64_normals": _k("linerr.sensors._normal_kernel", "(b1) <- (u8[1], f8[1])"),
+    "pcg64_normals": _k("linerr.sensors._normal_kernel", "(b1) <- (u8[1], f8[1])"),
     "run_navigation": _k(
         _NM,
         "(f8[3], f8[3], f8[4], f8[2]) <- (f8[3], f8[3], f8, i8, i8, i8, f8[2], f8[2], f8[3], "

@@ -171,6 +171,23 @@ def test_kernels_the_bundled_runs_skip_are_the_same_compiled_and_just_in_time(
         assert all(np.array_equal(u, v) for u, v in zip(a, b, strict=True)), name
 
 
+def test_normals_kernels_are_the_same_compiled_and_just_in_time(native_mode: Any) -> None:
+    """Both bit generators' normals kernels, from copies of one state (they advance it)."""
+    _needs_compiled()
+    from linerr.sensors import normals
+
+    for name, kind in (("sfc64_normals", np.random.SFC64), ("pcg64_normals", np.random.PCG64)):
+        words = normals._words(kind(11))
+        got = {}
+        for compiled in (True, False):
+            native_mode(compiled)
+            w, out = words.copy(), np.empty(20_000)
+            assert _native.kernel(name)(w, out)
+            got[compiled] = (w, out)
+        assert np.array_equal(got[True][0], got[False][0]), name
+        assert np.array_equal(got[True][1], got[False][1]), name
+
+
 def test_budget_and_simulation_run_without_numba() -> None:
     # the point of the compiled module: neither the budget nor a nonlinear run imports numba
     _needs_compiled()
