@@ -664,42 +664,19 @@ def prepare_run(
 
     earth = trajectory.earth
     vc = default_vertical(earth) if vertical is None else vertical
-    h_ref = np.array(truth.alt_nav)  # a writable copy: one array type for the kernel
-    if baro is not None:
-        climb0 = -float(np.asarray(trajectory.vel_n, dtype=float)[0, 2])
-        h_ref = corrupted_reference(h_ref, climb0, steps_per_nav * dt, baro)
-        if baro.noise > 0.0:
-            if gen is None:
-                raise LinerrError("baro.noise > 0 needs rng= (a numpy Generator or a seed)")
-            h_ref = h_ref + baro.noise * gen.standard_normal(h_ref.shape)
-
-    alpha0 = float(trajectory.wander[0])
-    lat0 = float(trajectory.lat[0])
-    lon0 = float(trajectory.lon[0])
-    q_cn = np.array([math.cos(0.5 * alpha0), 0.0, 0.0, -math.sin(0.5 * alpha0)])
-    q_nb0 = np.asarray(trajectory.quat_nb[0], dtype=float)
+    h_ref = _reference_altitude(trajectory, truth, baro, steps_per_nav * dt, gen)
+    aligned = None
     if dth_align is not None and dv_align is not None:
         from linerr.nav.align import attitude_from_alignment
 
-        C_hat = attitude_from_alignment(trajectory, alignment, dth_align, dv_align)
-        q_nb0 = np.asarray(quat_from_dcm(C_hat), dtype=float)
-    vel0 = np.asarray(trajectory.vel_n[0], dtype=float)
-    alt0 = float(trajectory.alt[0])
-    if initial:
-        q_nb0, vel0, lat0, lon0, alt0 = apply_initial_errors(
-            initial, earth, q_nb0, vel0, lat0, lon0, alt0
-        )
-    q0 = np.asarray(quat_multiply(q_cn, q_nb0))
-    q0 = q0 / np.linalg.norm(q0)
-    C_n_c0 = np.asarray(frames_C_n_c(alpha0))
-    v0 = C_n_c0.T @ vel0
-    C0 = np.ascontiguousarray(frames_C_e_c(lat0, lon0, alpha0), dtype=float)
+        aligned = attitude_from_alignment(trajectory, alignment, dth_align, dv_align)
+    q0, v0, C0, alt0 = _initial_state(trajectory, aligned, initial)
 
     nav = NavigatorInputs(
         dtheta=_into(dtheta, None if out is None else out[0]),
         dv=_into(dv, None if out is None else out[1]),
         q0=q0,
-        v0=np.ascontiguousarray(v0),
+        v0=v0,
         C0=C0,
         alt0=alt0,
         h_ref=h_ref,
@@ -723,6 +700,54 @@ def prepare_run(
         sources=names,
         vertical=vc,
     )
+
+
+def _reference_altitude(
+    trajectory: TrajectoryLike,
+    truth: TruthSamples,
+    baro: BaroErrors | None,
+    period: float,
+    gen: np.random.Generator | None,
+) -> FloatArray:
+    """The vertical channel's reference altitude at every navigation epoch (m): the truth's, or
+    the baro's with its errors (its white noise drawn from ``gen``); ``period`` the navigation
+    cycle, s."""
+    h_ref = np.array(truth.alt_nav)  # a writable copy: one array type for the kernel
+    if baro is None:
+        return h_ref
+    climb0 = -float(np.asarray(trajectory.vel_n, dtype=float)[0, 2])
+    h_ref = corrupted_reference(h_ref, climb0, period, baro)
+    if baro.noise > 0.0:
+        if gen is None:
+            raise LinerrError("baro.noise > 0 needs rng= (a numpy Generator or a seed)")
+        h_ref = h_ref + baro.noise * gen.standard_normal(h_ref.shape)
+    return h_ref
+
+
+def _initial_state(
+    trajectory: TrajectoryLike, aligned: Any, initial: Mapping[str, float] | None
+) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """The navigator's initial ``q_cb``, c-frame velocity (m/s), ``C_e_c`` and altitude (m):
+    the truth at the start, with the attitude a stationary alignment estimated (``aligned``,
+    its ``C_n_b``, or None) and the ``initial`` errors on top."""
+    alpha0 = float(trajectory.wander[0])
+    lat0 = float(trajectory.lat[0])
+    lon0 = float(trajectory.lon[0])
+    q_cn = np.array([math.cos(0.5 * alpha0), 0.0, 0.0, -math.sin(0.5 * alpha0)])
+    q_nb0 = np.asarray(trajectory.quat_nb[0], dtype=float)
+    if aligned is not None:
+        q_nb0 = np.asarray(quat_from_dcm(aligned), dtype=float)
+    vel0 = np.asarray(trajectory.vel_n[0], dtype=float)
+    alt0 = float(trajectory.alt[0])
+    if initial:
+        q_nb0, vel0, lat0, lon0, alt0 = apply_initial_errors(
+            initial, trajectory.earth, q_nb0, vel0, lat0, lon0, alt0
+        )
+    q0 = np.asarray(quat_multiply(q_cn, q_nb0))
+    q0 = q0 / np.linalg.norm(q0)
+    v0 = np.ascontiguousarray(np.asarray(frames_C_n_c(alpha0)).T @ vel0)
+    C0 = np.ascontiguousarray(frames_C_e_c(lat0, lon0, alpha0), dtype=float)
+    return q0, v0, C0, alt0
 
 
 def _into(x: FloatArray, row: FloatArray | None) -> FloatArray:
