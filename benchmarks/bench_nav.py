@@ -182,6 +182,31 @@ def navigate_16_runs_one_by_one() -> None:
     navigate(runs)
 
 
+def navigate_8_runs_in_lanes() -> None:
+    """8 of the same runs in one call of the navigation kernel (8 lanes): below 16 lanes the
+    compiler leaves the lane loop scalar, so per run this costs about what one run alone does
+    (why linerr.nav.lanes uses 16)."""
+    from linerr._native import kernel
+
+    block, runs = _lane_runs()
+    dt, spn, npo, code, ep, gains = runs[0].shared
+    lanes = runs[:8]
+    kernel("run_navigation")(
+        block.dtheta[:8], block.dv[:8], dt, spn, npo, code,
+        np.stack([r.q0 for r in lanes]), np.stack([r.v0 for r in lanes]),
+        np.stack([r.C0 for r in lanes]), np.array([r.alt0 for r in lanes]), ep, gains,
+        np.stack([r.h_ref for r in lanes]),
+    )  # fmt: skip
+
+
+def fresh_64mb_first_touch() -> None:
+    """Fill a fresh 64 MB array: the first-touch cost (page faults and zeroing) that made
+    linerr.scratch reuse a run's large temporaries (8 ms warm, 19 ms on a process's first call
+    on the benchmark machine)."""
+    a = np.empty(8 * 2**20)
+    a[:] = 1.0
+
+
 BENCHMARKS: dict[str, Callable[[], None]] = {
     "simulate_30min_thesis": simulate_30min_thesis,
     "simulate_30min_thesis_numba": simulate_30min_thesis_numba,
@@ -193,6 +218,8 @@ BENCHMARKS: dict[str, Callable[[], None]] = {
     "monte_carlo_1000_thesis": monte_carlo_1000_thesis,
     "navigate_16_runs_in_lanes": navigate_16_runs_in_lanes,
     "navigate_16_runs_one_by_one": navigate_16_runs_one_by_one,
+    "navigate_8_runs_in_lanes": navigate_8_runs_in_lanes,
+    "fresh_64mb_first_touch": fresh_64mb_first_touch,
     "normals_of_a_run_sfc64": normals_of_a_run_sfc64,
     "normals_of_a_run_kernel": normals_of_a_run_kernel,
     "normals_of_a_run_pcg64": normals_of_a_run_pcg64,

@@ -1,9 +1,10 @@
 """Per-thread scratch arrays for a run's large temporaries.
 
 A 30-min run at 50 Hz has (90,000, 3) temporaries of 2.2 MB each: the random walks' normals
-and the measured increments. Fresh memory costs its first touch (page faults and zeroing: about
-0.5 ms per MB on the benchmark machine, 1 ms per such array), and the allocator hands the same
-sizes back from fresh mappings, so a run that allocates them anew pays that every time. Code
+and the measured increments. Fresh memory costs its first touch (page faults and zeroing:
+0.13-0.3 ms per MB on the benchmark machine, ``python benchmarks/run.py fresh_64mb``), and the
+allocator hands the same sizes back from fresh mappings, so a run that allocates them anew pays
+that every time. Code
 that uses a temporary only within one call takes it from here instead: one array per thread and
 name, reused call after call (its contents are whatever the last user left).
 

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from linerr.sensors import normals
-from linerr.sensors._normal_kernel import sfc64_normals
+from linerr.sensors._normal_kernel import pcg64_normals, sfc64_normals
 
 KERNEL_GENERATORS = [np.random.SFC64, np.random.PCG64]
 
@@ -56,28 +58,16 @@ def test_a_pcg64_stream_with_a_buffered_uint32_is_numpys() -> None:
     assert _same_state(ours, ref)
 
 
-def test_the_tail_and_wedge_paths_are_numpys() -> None:
+@pytest.mark.parametrize(
+    ("draw", "kind"), [(sfc64_normals, np.random.SFC64), (pcg64_normals, np.random.PCG64)]
+)
+def test_the_tail_and_wedge_paths_are_numpys(draw: Any, kind: type) -> None:
     # 4 million normals: about 0.1 % take the wedge test and 1 in 10^4 the tail beyond r
-    rng = np.random.Generator(np.random.SFC64(99))
-    ref = np.random.Generator(np.random.SFC64(99))
-    words = np.array(rng.bit_generator.state["state"]["state"], dtype=np.uint64)
+    ref = np.random.Generator(kind(99))
+    words = normals._words(kind(99))
     out = np.empty(4_000_000)
-    assert sfc64_normals(words, out[:1000])  # two calls: the state carries over
-    assert sfc64_normals(words, out[1000:])
-    expected = ref.standard_normal(4_000_000)
-    assert np.array_equal(out, expected)
-    assert np.abs(expected).max() > 3.654152885361009  # some came from the tail
-    assert words.tolist() == normals._words(ref.bit_generator).tolist()
-
-
-def test_the_pcg64_tail_and_wedge_paths_are_numpys() -> None:
-    from linerr.sensors._normal_kernel import pcg64_normals
-
-    ref = np.random.Generator(np.random.PCG64(99))
-    words = normals._words(np.random.PCG64(99))
-    out = np.empty(4_000_000)
-    assert pcg64_normals(words, out[:1000])
-    assert pcg64_normals(words, out[1000:])
+    assert draw(words, out[:1000])  # two calls: the state carries over
+    assert draw(words, out[1000:])
     expected = ref.standard_normal(4_000_000)
     assert np.array_equal(out, expected)
     assert np.abs(expected).max() > 3.654152885361009  # some came from the tail
