@@ -106,25 +106,26 @@ _ST = "linerr.structure._kernels"
 
 KERNELS: dict[str, Kernel] = {
     # error model: sample frames and the series of exp(F T)
-    "sample_frames": _k(_EK, "(f8[3], f8[3], f8[2]) <- (f8[2], f8[1], f8[2], f8[2])"),
-    "series_matrices": _k(_EK, "(f8[3], f8[3], f8[3]) <- (f8[3], f8[1], f8[1], f8[1], i8)"),
+    "sample_frames": _k(_EK, "(none) <- (f8[2], f8[1], f8[2], f8[2], f8[3], f8[3], f8[2])"),
+    "series_matrices": _k(_EK, "(none) <- (f8[3], f8[1], f8[1], f8[1], f8[3], f8[3], f8[3])"),
     # per-source inputs, responses and covariance
     "input_moments": _k(
         _PK,
         "(none) <- (f8[3], f8[3], f8[2], f8[2], f8[2], i8[1], b1[1], i8[1], i8, f8, f8[3], f8[3])",
     ),
     "propagate_responses": _k(
-        _PK, "(f8[3], f8[3]) <- (f8[3], f8[3], f8[3], f8[3], f8[3], f8[3], f8[2])"
+        _PK, "(none) <- (f8[3], f8[3], f8[3], f8[3], f8[3], f8[3], f8[2], f8[3], f8[3])"
     ),
     "covariance_moments": _k(_PK, "(none) <- (f8[3], f8[1], i8, f8, f8[3], f8[3], f8[3])"),
     "propagate_covariance": _k(
-        _PK, "(f8[3], f8[2], f8[1]) <- (f8[3], f8[3], f8[3], f8[3], f8[3], f8[3], i8, i8, i8)"
+        _PK,
+        "(none) <- (f8[3], f8[3], f8[3], f8[3], f8[3], f8[3], i8, i8, i8, f8[3], f8[2], f8[1])",
     ),
     "first_order_hold_lag": _k(_PK, "(f8[1]) <- (f8[1], f8, f8, f8, f8)"),
     "mode_covariances": _k(
         _QK,
-        "(f8[4], f8[3], f8[2]) <- (f8[3], f8[3], f8[2], f8[2], f8[3], f8[3], f8[3], f8[3], "
-        "f8[2], i8[1], b1[1], f8[2], f8[2], i8, f8, i8, i8)",
+        "(none) <- (f8[3], f8[3], f8[2], f8[2], f8[3], f8[3], f8[3], f8[3], f8[2], i8[1], "
+        "b1[1], f8[2], f8[2], i8, f8, i8, i8, f8[4], f8[3], f8[2])",
     ),
     "markov_augmented": _k(
         _MK, "(f8[3], f8[1]) <- (f8[3], f8[2], f8[2], f8[1], f8[1], f8[1], f8[1])"

@@ -89,6 +89,55 @@ def test_budget_is_the_same_bit_for_bit_compiled_and_just_in_time(
         assert np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"), key
 
 
+OUTPUT_ARGUMENTS = {
+    "sample_frames": (4, 5, 6),
+    "series_matrices": (4, 5, 6),
+    "propagate_responses": (7, 8),
+    "propagate_covariance": (9, 10, 11),
+    "mode_covariances": (17, 18, 19),
+}
+"""The kernels that write into arrays their callers allocate with ``np.empty``, and which
+arguments those are."""
+
+
+def test_kernels_write_every_entry_of_their_output_arguments(
+    monkeypatch: pytest.MonkeyPatch, thesis_scenario: Any
+) -> None:
+    """Each call of a budget is run twice, into outputs filled with NaN and with 7.0: an entry
+    the kernel does not write keeps its fill, and the two results differ there."""
+    from linerr.propagate import error_budget
+
+    calls: dict[str, int] = {}
+    real = _native.kernel
+
+    def checked(name: str) -> Any:
+        fn = real(name)
+        if name not in OUTPUT_ARGUMENTS:
+            return fn
+        slots = OUTPUT_ARGUMENTS[name]
+
+        def call(*args: Any) -> Any:
+            runs = []
+            for fill in (np.nan, 7.0):
+                trial = list(args)
+                for i in slots:
+                    trial[i] = np.full_like(args[i], fill)
+                fn(*trial)
+                runs.append([trial[i] for i in slots])
+            for i, a, b in zip(slots, *runs, strict=True):
+                assert np.array_equal(a, b, equal_nan=True), f"{name}: argument {i} not all written"
+                args[i][...] = a
+            calls[name] = calls.get(name, 0) + 1
+
+        return call
+
+    for module in list(sys.modules.values()):
+        if getattr(module, "kernel", None) is real and module is not _native:
+            monkeypatch.setattr(module, "kernel", checked)
+    error_budget(thesis_scenario.trajectory(duration=120.0), "thesis-laser")
+    assert set(calls) == set(OUTPUT_ARGUMENTS)
+
+
 def _simulator_arrays() -> dict[str, np.ndarray]:
     # sensor models with every term and random draws (random walk, Gauss-Markov biases), both
     # navigation algorithms, the comparison with the truth; the structural model's kernels

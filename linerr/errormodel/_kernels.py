@@ -17,8 +17,16 @@ def sample_frames(
     wander: NDArray[np.float64],
     dtheta: NDArray[np.float64],
     dv: NDArray[np.float64],
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    Mg: NDArray[np.float64],
+    Ma: NDArray[np.float64],
+    dvc: NDArray[np.float64],
+) -> None:
     """Per-sample body-to-c rotations for gyro and accelerometer error increments.
+
+    The results go into arrays the caller allocates, every entry written: numpy asks for
+    transparent huge pages on large arrays and a kernel's own allocation does not, and on the
+    benchmark machine faulting in fresh 4 KiB pages costs as much as the fill itself
+    (``linerr.errormodel.model.build_error_model``).
 
     Parameters
     ----------
@@ -28,22 +36,17 @@ def sample_frames(
         Truth wander angle, rad.
     dtheta, dv : ndarray, shape (N, 3)
         Exact gyro (rad) and accelerometer (m/s) increments.
-
-    Returns
-    -------
     Mg : ndarray, shape (N, 3, 3)
-        ``C_c_b(t_j) J_l(dtheta_j)``: maps a body-frame gyro increment error of interval j to the
-        c-frame attitude error it leaves (``J_l`` the left Jacobian of the rotation vector).
+        Output: ``C_c_b(t_j) J_l(dtheta_j)``: maps a body-frame gyro increment error of
+        interval j to the c-frame attitude error it leaves (``J_l`` the left Jacobian of the
+        rotation vector).
     Ma : ndarray, shape (N, 3, 3)
-        ``C_c_b(t_j) exp([dtheta_j / 2 x])``: the mid-interval attitude used to transform
+        Output: ``C_c_b(t_j) exp([dtheta_j / 2 x])``: the mid-interval attitude used to transform
         velocity increments.
     dvc : ndarray, shape (N, 3)
-        Truth velocity increments in c, ``Ma @ dv``, m/s.
+        Output: truth velocity increments in c, ``Ma @ dv``, m/s.
     """
     n = dtheta.shape[0]
-    Mg = np.empty((n, 3, 3))
-    Ma = np.empty((n, 3, 3))
-    dvc = np.empty((n, 3))
     C = np.empty((3, 3))
     for j in range(n):
         w, x, y, z = quat_nb[j, 0], quat_nb[j, 1], quat_nb[j, 2], quat_nb[j, 3]
@@ -130,7 +133,6 @@ def sample_frames(
             Ma[j, i, 1] = r1
             Ma[j, i, 2] = r2
             dvc[j, i] = r0 * dv[j, 0] + r1 * dv[j, 1] + r2 * dv[j, 2]
-    return Mg, Ma, dvc
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -139,8 +141,10 @@ def series_matrices(
     w_phi: NDArray[np.float64],
     w_g0: NDArray[np.float64],
     w_g1: NDArray[np.float64],
-    nc: int,
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    Phi: NDArray[np.float64],
+    G0: NDArray[np.float64],
+    TG1: NDArray[np.float64],
+) -> None:
     """``Phi = sum_p w_phi[p] A^p`` and the first ``nc`` columns of ``G0 = sum_p w_g0[p] A^p``
     and ``T G1 = sum_p w_g1[p] A^p`` for every step (``linerr.errormodel.model._series``).
 
@@ -151,29 +155,31 @@ def series_matrices(
     w_phi, w_g0, w_g1 : ndarray, shape (order + 1,)
         Series weights; ``w_phi[0:2] = 1``, ``w_g0[0] = 1, w_g0[1] = 0``, ``w_g1[0] = 0,
         w_g1[1] = 1`` (the first two terms are formed directly).
-    nc : int
-        Input columns formed (psi and dv).
-
-    Returns
-    -------
     Phi : ndarray, shape (K, n, n)
+        Output, every entry written.
     G0, TG1 : ndarray, shape (K, n, nc)
+        Outputs, every entry written; ``nc`` input columns are formed (psi and dv).
 
     Notes
     -----
     The powers are products with ``A``'s nonzeros only (32-34 of the 121 entries of the
     thesis model's ``F``), column by column in row order; the sums' terms are those of the
     dense products less the zero ones, so the result equals numpy's dense batched products to
-    rounding (1e-16 of the matrices' scale, ``tests/errormodel``).
+    rounding (1e-16 of the matrices' scale, ``tests/errormodel``). The powers are held
+    transposed (``PT[j, i] = (A^p)[i, j]``) in rows padded with zeros to a multiple of four,
+    so each nonzero adds a contiguous row of whole vectors while every entry keeps the same
+    sum in the same order.
     """
     K = A.shape[0]
     n = A.shape[1]
+    nc = G0.shape[2]
     order = w_phi.size - 1
-    Phi = np.empty((K, n, n))
-    G0 = np.empty((K, n, nc))
-    TG1 = np.empty((K, n, nc))
-    P = np.empty((n, n))
-    Q = np.empty((n, n))
+    w = (n + 3) // 4 * 4  # rows padded with zeros to whole 4-wide vectors
+    PT = np.zeros((n, w))
+    QT = np.zeros((n, w))
+    PhiT = np.zeros((n, w))
+    G0T = np.zeros((nc, w))
+    G1T = np.zeros((nc, w))
     rows = np.empty(n * n, dtype=np.intp)
     cols = np.empty(n * n, dtype=np.intp)
     vals = np.empty(n * n)
@@ -187,34 +193,41 @@ def series_matrices(
                     cols[nnz] = j
                     vals[nnz] = a
                     nnz += 1
-        for i in range(n):
-            for j in range(n):
-                a = A[k, i, j]
-                P[i, j] = a
-                Phi[k, i, j] = (1.0 if i == j else 0.0) + a
-            for j in range(nc):
-                G0[k, i, j] = 1.0 if i == j else 0.0
-                TG1[k, i, j] = A[k, i, j]
-        for p in range(2, order + 1):
+        for j in range(n):
             for i in range(n):
-                for j in range(n):
-                    Q[i, j] = 0.0
+                a = A[k, i, j]
+                PT[j, i] = a
+                PhiT[j, i] = (1.0 if i == j else 0.0) + a
+        for j in range(nc):
+            for i in range(n):
+                G0T[j, i] = 1.0 if i == j else 0.0
+                G1T[j, i] = A[k, i, j]
+        for p in range(2, order + 1):
+            for j in range(n):
+                for i in range(w):
+                    QT[j, i] = 0.0
             for z in range(nnz):
                 r = rows[z]
                 j = cols[z]
                 a = vals[z]
-                for i in range(n):
-                    Q[i, j] += P[i, r] * a
+                for i in range(w):
+                    QT[j, i] += PT[r, i] * a
             fp = w_phi[p]
             g0 = w_g0[p]
             g1 = w_g1[p]
-            for i in range(n):
-                for j in range(n):
-                    q = Q[i, j]
-                    P[i, j] = q
-                    Phi[k, i, j] += q * fp
-                for j in range(nc):
-                    q = Q[i, j]
-                    G0[k, i, j] += q * g0
-                    TG1[k, i, j] += q * g1
-    return Phi, G0, TG1
+            for j in range(n):
+                for i in range(w):
+                    q = QT[j, i]
+                    PT[j, i] = q
+                    PhiT[j, i] += q * fp
+            for j in range(nc):
+                for i in range(w):
+                    q = QT[j, i]
+                    G0T[j, i] += q * g0
+                    G1T[j, i] += q * g1
+        for i in range(n):
+            for j in range(n):
+                Phi[k, i, j] = PhiT[j, i]
+            for j in range(nc):
+                G0[k, i, j] = G0T[j, i]
+                TG1[k, i, j] = G1T[j, i]

@@ -336,11 +336,12 @@ def _series(A: FloatArray, n_cols: int = 6) -> tuple[FloatArray, FloatArray, Flo
     first ``n_cols`` columns of ``G0`` and ``T G1`` are formed (inputs enter psi and dv only).
     The series runs to ``A^8`` (:func:`linerr.errormodel._kernels.series_matrices`).
     """
-    n = A.shape[-1]
+    K, n = A.shape[0], A.shape[-1]
+    nc = min(n, n_cols)
     w_phi, w_g0, w_g1 = _series_weights(_SERIES_ORDER)
-    return kernel("series_matrices")(
-        np.ascontiguousarray(A, dtype=float), w_phi, w_g0, w_g1, min(n, n_cols)
-    )
+    Phi, G0, TG1 = np.empty((K, n, n)), np.empty((K, n, nc)), np.empty((K, n, nc))
+    kernel("series_matrices")(np.ascontiguousarray(A, dtype=float), w_phi, w_g0, w_g1, Phi, G0, TG1)
+    return Phi, G0, TG1
 
 
 @dataclass(frozen=True)
@@ -503,7 +504,10 @@ def build_error_model(
     T = m * dt
     quat = np.ascontiguousarray(trajectory.quat_nb[: n + 1], dtype=float)
     wander = np.ascontiguousarray(trajectory.wander[: n + 1], dtype=float)
-    Mg, Ma, dvc = kernel("sample_frames")(quat, wander, dtheta[:n], dv[:n])
+    # the frames are allocated here, not in the kernel: numpy asks for huge pages on large
+    # arrays (half the cost of 20-40 MB of fresh memory on an 84-min mission)
+    Mg, Ma, dvc = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3))
+    kernel("sample_frames")(quat, wander, dtheta[:n], dv[:n], Mg, Ma, dvc)
 
     lat = np.asarray(trajectory.lat, dtype=float)
     alt = np.asarray(trajectory.alt, dtype=float)

@@ -248,30 +248,31 @@ def state_step(
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def propagate_responses(
-    Phi: Array, G0: Array, G1: Array, H: Array, m0: Array, m1: Array, X0: Array
-) -> tuple[Array, Array]:
+    Phi: Array, G0: Array, G1: Array, H: Array, m0: Array, m1: Array, X0: Array, X: Array, Y: Array
+) -> None:
     """``X_{k+1} = Phi_k X_k + G0_k m0_k + G1_k m1_k`` and ``Y_k = H_k X_k`` for all sources.
 
-    Returns
-    -------
-    X : ndarray, shape (K+1, 11, S)
-    Y : ndarray, shape (K+1, n_out, S)
+    ``X`` (K+1, 11, S) and ``Y`` (K+1, n_out, S) are outputs the caller allocates (numpy's
+    large arrays get huge pages, a kernel's own do not); every entry is written.
     """
     K = Phi.shape[0]
     n = Phi.shape[1]
     n_out = H.shape[1]
     S = X0.shape[1]
-    X = np.zeros((K + 1, n, S))
-    Y = np.zeros((K + 1, n_out, S))
     for i in range(n):  # element by element: a slice assignment compiles numba's
         for s in range(S):  # broadcast-error messages (string formatting, ~4 s on a fresh cache)
             X[0, i, s] = X0[i, s]
     for k in range(K + 1):
+        for i in range(n_out):
+            for s in range(S):
+                Y[k, i, s] = 0.0
         output_step(H[k], X[k], Y[k])
         if k == K:
             break
+        for i in range(n):
+            for s in range(S):
+                X[k + 1, i, s] = 0.0
         state_step(Phi[k], G0[k], G1[k], X[k], m0[k], m1[k], X[k + 1])
-    return X, Y
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -324,7 +325,10 @@ def propagate_covariance(
     row0: int,
     i_n: int,
     i_e: int,
-) -> tuple[Array, Array, Array]:
+    P: Array,
+    var: Array,
+    cross: Array,
+) -> None:
     """``P_{k+1} = Phi P Phi^T + Q_k`` from ``P_0 = 0`` with a noise entering rows
     ``row0:row0+3``: ``Q_k = E Q0_k E^T + F E Q1_k E^T + E Q1_k E^T F^T + F E Q2_k E^T F^T``
     (E selects the block). This is ``sum_j (I + tau_j F) E A_j E^T (I + tau_j F)^T``, a sum of
@@ -332,21 +336,19 @@ def propagate_covariance(
     without the ``Q2`` term is indefinite in the first steps, where the velocity block of
     ``Q_k`` would be missing).
 
-    Returns
-    -------
-    P : ndarray, shape (K+1, 11, 11)
-    var : ndarray, shape (K+1, n_out)
-        Output variances ``diag(H P H^T)``.
-    cross : ndarray, shape (K+1,)
-        Output covariance between rows ``i_n`` and ``i_e``.
+    The outputs are arrays the caller allocates (numpy's large arrays get huge pages, a
+    kernel's own do not); every entry is written:
+
+    - ``P`` (K+1, 11, 11): the state covariance;
+    - ``var`` (K+1, n_out): the output variances ``diag(H P H^T)``;
+    - ``cross`` (K+1,): the output covariance between rows ``i_n`` and ``i_e``.
     """
     K = Phi.shape[0]
     n = Phi.shape[1]
     n_out = H.shape[1]
-    P = np.zeros((K + 1, n, n))
-    # written before read (P[0] = 0 is the start): np.empty
-    var = np.empty((K + 1, n_out))
-    cross = np.empty(K + 1)
+    for i in range(n):
+        for j in range(n):
+            P[0, i, j] = 0.0
     T1 = np.empty((n, n))
     T2 = np.empty((n_out, n))
     FQ = np.empty((n, 3))
@@ -406,7 +408,6 @@ def propagate_covariance(
                         acc += Q0[k, i - row0, j - row0]
                 Pn[i, j] = acc
                 Pn[j, i] = acc
-    return P, var, cross
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -100,16 +100,33 @@ def _mode_increments(
 def _mode_moments(U: Array, VT: Array, m: int, nv: int, A: Array) -> None:
     """``A[v, c] = sum_i U[i, c] V[i, v]`` (i ascending) for ``v < nv``: the step's moments of
     every mode column of one source (the dot products of :func:`input_moments`, in its order).
-    Four columns at a time in local sums, which stay in registers."""
+
+    The columns are the inner, vectorized loop; four samples go into one statement,
+    ``((((A + u0 x0) + u1 x1) + u2 x2) + u3 x3)``, the same additions in the same order as four
+    updates but with one load and store of ``A`` instead of four.
+    """
     C = U.shape[1]
     for v in range(nv):
         for c in range(C):
             A[v, c] = 0.0
-    for i in range(m):
+    i = 0
+    while i + 3 < m:
+        for v in range(nv):
+            x0 = VT[v, i]
+            x1 = VT[v, i + 1]
+            x2 = VT[v, i + 2]
+            x3 = VT[v, i + 3]
+            for c in range(C):
+                A[v, c] = (((A[v, c] + U[i, c] * x0) + U[i + 1, c] * x1) + U[i + 2, c] * x2) + U[
+                    i + 3, c
+                ] * x3
+        i += 4
+    while i < m:
         for v in range(nv):
             x = VT[v, i]
             for c in range(C):
                 A[v, c] += U[i, c] * x
+        i += 1
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -165,7 +182,10 @@ def mode_covariances(
     dt: float,
     i_n: int,
     i_e: int,
-) -> tuple[Array, Array, Array]:
+    P: Array,
+    var: Array,
+    cross: Array,
+) -> None:
     """Covariance of every quantization source with a random start, from its exact modes.
 
     Parameters
@@ -189,15 +209,15 @@ def mode_covariances(
         Sensor interval, s.
     i_n, i_e : int
         Rows of the north and east position outputs.
-
-    Returns
-    -------
     P : ndarray, shape (n_src, K+1, 11, 11)
-        State covariance of each source, SI^2.
+        Output: state covariance of each source, SI^2.
     var : ndarray, shape (n_src, K+1, n_out)
-        Output variances.
+        Output: output variances.
     cross : ndarray, shape (n_src, K+1)
-        North-east position covariance, m^2.
+        Output: north-east position covariance, m^2.
+
+    The caller allocates the outputs (numpy's large arrays get huge pages, a kernel's own do
+    not); every entry is written.
     """
     K = Phi.shape[0]
     n = Phi.shape[1]
@@ -206,9 +226,6 @@ def mode_covariances(
     n_src, C = weight.shape
     nm = C // 2
     S = n_src * C
-    P = np.empty((n_src, K + 1, n, n))
-    var = np.empty((n_src, K + 1, n_out))
-    cross = np.empty((n_src, K + 1))
     Vg = np.empty((3, m, 12))
     Va = np.empty((3, m, 6))
     VgT = np.empty((3, 12, m))
@@ -279,4 +296,3 @@ def mode_covariances(
                 Xn[i, s] = 0.0
         state_step(Phi[k], G0[k], G1[k], Xk, m0, m1, Xn)
         Xk, Xn = Xn, Xk
-    return P, var, cross

@@ -364,18 +364,16 @@ def propagate_covariance_budget(
         Q1 = np.zeros((K, 3, 3))
         Q2 = np.zeros((K, 3, 3))
         kernel("covariance_moments")(model.Mg if gyro else model.Ma, var, m, dt, Q0, Q1, Q2)
-        P, var_out, cross_out = kernel("propagate_covariance")(
-            model.Phi, model.F, model.H, Q0, Q1, Q2, 0 if gyro else 3, _N, _E
-        )
+        kernel("propagate_covariance")(
+            model.Phi, model.F, model.H, Q0, Q1, Q2, 0 if gyro else 3, _N, _E,
+            white[i], noise_var[i], noise_cross[i],
+        )  # fmt: skip
         check_covariance(
-            P,
+            white[i],
             f"covariance of white-noise source {name!r}",
             model.time,
             psd_stride=HISTORY_PSD_STRIDE,
         )
-        white[i] = P
-        noise_var[i] = var_out
-        noise_cross[i] = cross_out
     nw = len(white_names)
     for i, contribution in enumerate(markov):
         white[nw + i] = contribution.state

@@ -59,6 +59,7 @@ from linerr._native import kernel, readonly_contiguous
 from linerr.errormodel.layout import N_STATES
 from linerr.errormodel.model import ErrorModel
 from linerr.errors import LinerrError
+from linerr.propagate.responses import state_responses
 
 __all__ = [
     "OFFSET_VARIANCE",
@@ -114,7 +115,7 @@ def quantization_offset(
         X0[r0 : r0 + 3, j] = sign * model.C_c_b[0, :, int(axis)]
     K = model.n_steps
     zeros = np.zeros((K, model.G0.shape[2], n))
-    return kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, zeros, zeros, X0)
+    return state_responses(model, zeros, zeros, X0)
 
 
 def _approximate(
@@ -136,7 +137,9 @@ def _approximate(
         dM, var, model.samples_per_step, 1.0 / model.sensor_rate, Q0, Q1, Q2
     )
     r0 = 0 if gyro else 3
-    P, v, c = kernel("propagate_covariance")(model.Phi, model.F, model.H, Q0, Q1, Q2, r0, i_n, i_e)
+    K1, n_out = K + 1, model.H.shape[1]
+    P, v, c = np.empty((K1, N_STATES, N_STATES)), np.empty((K1, n_out)), np.empty(K1)
+    kernel("propagate_covariance")(model.Phi, model.F, model.H, Q0, Q1, Q2, r0, i_n, i_e, P, v, c)
     X, Y = quantization_offset(model, [sensor], [axis])
     x, y = X[:, :, 0], Y[:, :, 0]
     col = model.C_c_b[:, :, int(axis)]
@@ -179,7 +182,7 @@ def _responses(
         m1,
     )
     start = np.zeros((N_STATES, R)) if X0 is None else np.ascontiguousarray(X0, dtype=float)
-    return kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, m0, m1, start)
+    return state_responses(model, m0, m1, start)
 
 
 def quantization_response(
@@ -325,7 +328,11 @@ def quantization_covariance_arrays(
     # both limits, an axis that moves many pulses and one that is turned while it stands still)
     q = np.tile(1.0 / (2.0 * np.pi**2 * n**2), 2) / (1.0 - tail_fraction(nm))
     weight = np.array([float(w) ** 2 * q for w in weights])
-    P, var, cross = kernel("mode_covariances")(
+    K1, n_out = model.n_steps + 1, model.H.shape[1]
+    P = np.empty((n_src, K1, N_STATES, N_STATES))
+    var = np.empty((n_src, K1, n_out))
+    cross = np.empty((n_src, K1))
+    kernel("mode_covariances")(
         model.Mg,
         model.Ma,
         model.dv_c,
@@ -343,6 +350,9 @@ def quantization_covariance_arrays(
         1.0 / model.sensor_rate,
         int(i_n),
         int(i_e),
+        P,
+        var,
+        cross,
     )
     return P, var, cross
 

@@ -29,7 +29,14 @@ from linerr.errors import LinerrError
 from linerr.health import check_finite
 from linerr.propagate.sources import SourceTable, init_tolerances_array, resolve_weights
 
-__all__ = ["HALVED_SUFFIX", "Responses", "build_source_table", "named_combination", "propagate"]
+__all__ = [
+    "HALVED_SUFFIX",
+    "Responses",
+    "build_source_table",
+    "named_combination",
+    "propagate",
+    "state_responses",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -303,6 +310,34 @@ def named_combination(responses: Responses, name: str) -> dict[str, FloatArray]:
     return responses.combine(base, factor)
 
 
+def state_responses(
+    model: ErrorModel, m0: FloatArray, m1: FloatArray, X0: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """State and output responses of columns of step input moments.
+
+    Parameters
+    ----------
+    model : ErrorModel
+    m0, m1 : ndarray, shape (K, 6, S)
+        Zeroth and first time moments of each column's inputs on every step (psi rows, rad;
+        dv rows, m/s; ``m1`` times s).
+    X0 : ndarray, shape (11, S)
+        Initial error state of each column.
+
+    Returns
+    -------
+    X : ndarray, shape (K+1, 11, S)
+    Y : ndarray, shape (K+1, 14, S)
+        :data:`linerr.errormodel.LINEAR_OUTPUTS` of each column, SI.
+    """
+    K1, S = model.n_steps + 1, X0.shape[1]
+    # allocated here, not in the kernel: numpy asks for huge pages on large arrays
+    X = np.empty((K1, model.Phi.shape[1], S))
+    Y = np.empty((K1, model.H.shape[1], S))
+    kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, m0, m1, X0, X, Y)
+    return X, Y
+
+
 def propagate(
     model: ErrorModel,
     inputs: Any | None,
@@ -387,7 +422,7 @@ def propagate(
         if n not in names:
             raise LinerrError(f"initial_state: {n!r} is not a deterministic source")
         X0[:, names.index(n)] += np.asarray(x0, dtype=float)
-    X, Y = kernel("propagate_responses")(model.Phi, model.G0, model.G1, model.H, m0, m1, X0)
+    X, Y = state_responses(model, m0, m1, X0)
     if baro is not None and baro.names:
         from linerr.propagate.baro import baro_responses
 
