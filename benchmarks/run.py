@@ -12,7 +12,8 @@ compilation, caches), reported separately as the first call, then ``--repeat`` t
 records the median wall time, its spread, the median CPU time (this process plus the worker
 processes it waited for) and the ratio to the baseline: a fixed numpy workload timed right
 before and right after the benchmark (these 2-core machines are shared and noisy; the ratio is
-the figure to compare across runs).
+the figure to compare across runs). Like every ``linerr`` command, the harness keeps freed heap
+memory mapped (:mod:`linerr.allocator`), so a figure does not depend on what ran before it.
 
 Usage::
 
@@ -150,7 +151,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--repeat must be >= 1, got {args.repeat}")
 
     sys.path.insert(0, str(HERE.parent))
+    from linerr.allocator import retain_freed_memory
+
     meta = _meta()
+    # the process setting every linerr command makes (linerr.allocator): freed heap memory
+    # stays mapped, so a figure does not depend on what ran before it in this process
+    meta["freed_memory_retained"] = retain_freed_memory()
     benchmarks, skipped = discover()
     if args.select:
         benchmarks = {k: v for k, v in benchmarks.items() if any(s in k for s in args.select)}

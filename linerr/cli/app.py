@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 import click
 
 from linerr import __version__
+from linerr.allocator import retain_freed_memory
 from linerr.cli.collector import tune_collector
 from linerr.errors import LinerrError
 
@@ -123,7 +124,9 @@ def main(ctx: click.Context, quiet: bool, debug: bool) -> None:
     State.quiet = quiet
     State.debug = debug
     tune_collector(ctx)
-    # The command line only writes figures to files; the library never picks a backend.
+    # Process-wide settings are the command line's, never the library's: freed heap memory
+    # stays mapped for the next step (linerr.allocator), and figures only go to files.
+    retain_freed_memory()
     os.environ.setdefault("MPLBACKEND", "Agg")
 
 
