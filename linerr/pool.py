@@ -5,21 +5,24 @@
 worker once (inherited copy-on-write with ``fork`` where the platform has it), every task is
 small, and results come back in completion order with their position.
 
-Interrupts: workers ignore SIGINT (Ctrl-C reaches the whole process group; only the parent
-answers it). In the parent, Ctrl-C is deferred to a safe point of the loop (at most 0.1 s
-later), because a KeyboardInterrupt inside ``concurrent.futures.wait`` can leave a future's
-lock held and hang the interpreter's exit. When the caller stops early (an exception, Ctrl-C,
-leaving the iteration) the tasks not started are cancelled and the workers are terminated at
-once instead of finishing the chunks they hold. At most two tasks per worker are submitted at a
-time, so waiting stays cheap with thousands of chunks.
+A worker whose parent is gone (stopped by SIGKILL, which leaves no one to stop the workers) ends
+itself within half a second. Interrupts: workers ignore SIGINT (Ctrl-C reaches the whole process
+group; only the parent answers it). In the parent, Ctrl-C is deferred to a safe point of the
+loop (at most 0.1 s later), because a KeyboardInterrupt inside ``concurrent.futures.wait`` can
+leave a future's lock held and hang the interpreter's exit. When the caller stops early (an
+exception, Ctrl-C, leaving the iteration) the tasks not started are cancelled and the workers
+are terminated at once instead of finishing the chunks they hold. At most two tasks per worker
+are submitted at a time, so waiting stays cheap with thousands of chunks.
 """
 
 from __future__ import annotations
 
 import itertools
 import multiprocessing as mp
+import os
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
@@ -30,8 +33,28 @@ __all__ = ["pool_map", "pool_start_method"]
 _SHARED: dict[str, Any] = {}
 
 
-def _init_worker(shared: Any) -> None:  # pragma: no cover - runs in a pool worker
+_PARENT_POLL_S = 0.5  # s, how often a worker looks whether its parent is still there
+
+
+def _exit_with_parent(parent: int) -> None:  # pragma: no cover - runs in a pool worker
+    """A worker's watch thread: end the worker at once when its parent process is gone.
+
+    A parent stopped by SIGKILL (or the out-of-memory killer) cannot stop its workers, and a
+    worker waiting for its next task would wait forever: it holds both ends of the task pipe
+    itself, so it never reads end-of-file. Its parent process id then changes (the orphan is
+    adopted), which this thread sees within :data:`_PARENT_POLL_S`.
+    """
+    while True:
+        time.sleep(_PARENT_POLL_S)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def _init_worker(shared: Any, parent: int) -> None:  # pragma: no cover - in a pool worker
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(
+        target=_exit_with_parent, args=(parent,), name="linerr-parent-watch", daemon=True
+    ).start()
     _SHARED["job"] = shared
 
 
@@ -87,7 +110,10 @@ def pool_map(
     ctx = mp.get_context(pool_start_method())
     n_workers = min(workers, len(tasks))
     pool = ProcessPoolExecutor(
-        max_workers=n_workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)
+        max_workers=n_workers,
+        mp_context=ctx,
+        initializer=_init_worker,
+        initargs=(shared, os.getpid()),
     )
     with _deferred_interrupt() as interrupted:
         completed = False
