@@ -5,15 +5,16 @@ argument and does the work once. It may carry the attributes ``repeat`` / ``warm
 calls for long benchmarks). A module may also expose ``SKIPPED = {name: reason}`` for benchmarks
 it cannot run here (an optional peer library missing); those are listed with the reason.
 
-The harness pins BLAS / OpenMP to one thread (environment variables set before numpy is
-imported), so the baseline and every in-process figure are single-threaded and do not move with
-the thread count the machine happens to offer. For every benchmark it makes warm-up calls (JIT
-compilation, caches), reported separately as the first call, then ``--repeat`` timed calls, and
-records the median wall time, its spread, the median CPU time (this process plus the worker
-processes it waited for) and the ratio to the baseline: a fixed numpy workload timed right
-before and right after the benchmark (these 2-core machines are shared and noisy; the ratio is
-the figure to compare across runs). Like every ``linerr`` command, the harness keeps freed heap
-memory mapped (:mod:`linerr.allocator`), so a figure does not depend on what ran before it.
+The harness pins BLAS / OpenMP to one thread (environment variables set before numpy is imported),
+so the baseline and every in-process figure are single-threaded and do not move with the thread
+count the machine happens to offer. For every benchmark it makes warm-up calls (JIT compilation,
+caches), reported separately as the first call, then ``--repeat`` timed calls, and records the
+median wall time, its spread, the median CPU time (this process plus the worker processes it waited
+for), the median minor page faults of this process per call (``minor_faults`` in the JSON: first
+touches of fresh memory) and the ratio to the baseline: a fixed numpy workload timed right before
+and right after the benchmark (these 2-core machines are shared and noisy; the ratio is the figure
+to compare across runs). Like every ``linerr`` command, the harness keeps freed heap memory mapped
+(:mod:`linerr.allocator`), so a figure does not depend on what ran before it.
 
 Usage::
 
@@ -88,11 +89,16 @@ def _cpu() -> float:
     return time.process_time() + children.ru_utime + children.ru_stime
 
 
-def _call(fn: Callable[[], object]) -> tuple[float, float]:
-    c0 = _cpu()
+def _faults() -> int:
+    """Minor page faults of this process so far (first touches of fresh memory)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
+def _call(fn: Callable[[], object]) -> tuple[float, float, int]:
+    c0, f0 = _cpu(), _faults()
     t0 = time.perf_counter()
     fn()
-    return time.perf_counter() - t0, _cpu() - c0
+    return time.perf_counter() - t0, _cpu() - c0, _faults() - f0
 
 
 def measure(fn: Callable[[], object], *, warmup: int, repeat: int) -> dict[str, float]:
@@ -100,12 +106,12 @@ def measure(fn: Callable[[], object], *, warmup: int, repeat: int) -> dict[str, 
 
     With ``warmup == 0`` the first call is one of the ``repeat`` timed calls (long benchmarks).
     """
-    first, first_cpu = _call(fn)
+    first, first_cpu, first_faults = _call(fn)
     for _ in range(max(warmup - 1, 0)):
         fn()
-    calls = [(first, first_cpu)] if warmup == 0 else []
+    calls = [(first, first_cpu, first_faults)] if warmup == 0 else []
     calls += [_call(fn) for _ in range(repeat - len(calls))]
-    walls, cpus = zip(*calls, strict=True)
+    walls, cpus, faults = zip(*calls, strict=True)
     med = statistics.median(walls)
     return {
         "first_call_s": first,
@@ -114,6 +120,7 @@ def measure(fn: Callable[[], object], *, warmup: int, repeat: int) -> dict[str, 
         "max_s": max(walls),
         "spread": (max(walls) - min(walls)) / med if med > 0 else 0.0,
         "cpu_s": statistics.median(cpus),
+        "minor_faults": float(statistics.median(faults)),
         "repeat": float(repeat),
     }
 
