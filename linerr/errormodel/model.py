@@ -504,8 +504,8 @@ def build_error_model(
     T = m * dt
     quat = np.ascontiguousarray(trajectory.quat_nb[: n + 1], dtype=float)
     wander = np.ascontiguousarray(trajectory.wander[: n + 1], dtype=float)
-    # the frames are allocated here, not in the kernel: numpy asks for huge pages on large
-    # arrays (half the cost of 20-40 MB of fresh memory on an 84-min mission)
+    # the frames are allocated here, not in the kernel: numpy asks for transparent huge pages
+    # on large arrays, and a kernel's own allocation does not
     Mg, Ma, dvc = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3))
     kernel("sample_frames")(quat, wander, dtheta[:n], dv[:n], Mg, Ma, dvc)
 

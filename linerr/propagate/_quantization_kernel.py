@@ -101,7 +101,7 @@ def _mode_moments(U: Array, VT: Array, m: int, nv: int, A: Array) -> None:
     """``A[v, c] = sum_i U[i, c] V[i, v]`` (i ascending) for ``v < nv``: the step's moments of
     every mode column of one source (the dot products of :func:`input_moments`, in its order).
 
-    The columns are the inner, vectorized loop; four samples go into one statement,
+    The columns are the inner, vectorized loop; four samples go through one local sum,
     ``((((A + u0 x0) + u1 x1) + u2 x2) + u3 x3)``, the same additions in the same order as four
     updates but with one load and store of ``A`` instead of four.
     """
@@ -117,9 +117,10 @@ def _mode_moments(U: Array, VT: Array, m: int, nv: int, A: Array) -> None:
             x2 = VT[v, i + 2]
             x3 = VT[v, i + 3]
             for c in range(C):
-                A[v, c] = (((A[v, c] + U[i, c] * x0) + U[i + 1, c] * x1) + U[i + 2, c] * x2) + U[
-                    i + 3, c
-                ] * x3
+                a = A[v, c] + U[i, c] * x0
+                a = a + U[i + 1, c] * x1
+                a = a + U[i + 2, c] * x2
+                A[v, c] = a + U[i + 3, c] * x3
         i += 4
     while i < m:
         for v in range(nv):
