@@ -125,9 +125,40 @@ def main(ctx: click.Context, quiet: bool, debug: bool) -> None:
     State.debug = debug
     tune_collector(ctx)
     # Process-wide settings are the command line's, never the library's: freed heap memory
-    # stays mapped for the next step (linerr.allocator), and figures only go to files.
+    # stays mapped for the next step (linerr.allocator), BLAS stays off the cores the command
+    # parallelizes itself, and figures only go to files.
     retain_freed_memory()
+    pin_blas_threads(ctx.invoked_subcommand)
     os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+"""The environment variables that set the BLAS libraries' thread counts when numpy loads them."""
+
+BLAS_BOUND_COMMANDS = frozenset({"validate"})
+"""Commands whose heavy step is BLAS (the validation's bootstrap products): they keep the
+library's own thread count."""
+
+
+def pin_blas_threads(command: str | None) -> None:
+    """One BLAS thread for a command that makes its own threads and processes.
+
+    Set before numpy is first imported (the commands import it lazily), and only where the
+    user has not set the variable. A budget or a report runs its own threads and process pools;
+    a BLAS call with two threads leaves them spinning for a while after it returns, on the core
+    the command's other thread needs (`linerr report` was faster with one BLAS thread in 6 of
+    6 alternated pairs, by 0.2-1.9 s). The commands of :data:`BLAS_BOUND_COMMANDS` keep the
+    default.
+
+    Parameters
+    ----------
+    command : str or None
+        The subcommand about to run.
+    """
+    if command in BLAS_BOUND_COMMANDS:
+        return
+    for name in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
 
 
 def run() -> None:
