@@ -63,7 +63,13 @@ print(json.dumps(threads))
 def test_numpy_loads_with_one_blas_thread_in_a_command_and_its_own_in_validate() -> None:
     """In a fresh process, as a command runs: numpy's bundled OpenBLAS asked for its thread
     count after the group made its settings."""
-    env = {k: v for k, v in os.environ.items() if k not in app.BLAS_THREAD_VARIABLES}
+    # OpenBLAS also reads these when its own variable is unset
+    fallbacks = ("GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in app.BLAS_THREAD_VARIABLES and k not in fallbacks
+    }
 
     def threads(*args: str) -> int | None:
         done = subprocess.run(
