@@ -146,9 +146,9 @@ def pin_blas_threads(command: str | None) -> None:
     Set before numpy is first imported (the commands import it lazily), and only where the
     user has not set the variable. A budget or a report runs its own threads and process pools;
     a BLAS call with two threads leaves them spinning for a while after it returns, on the core
-    the command's other thread needs (`linerr report` was faster with one BLAS thread in 6 of
-    6 alternated pairs, by 0.2-1.9 s). The commands of :data:`BLAS_BOUND_COMMANDS` keep the
-    default.
+    the command's other thread needs (``linerr report`` 15.9 -> 14.7 s with one BLAS thread:
+    ``python benchmarks/ab.py <checkout before> report_cli_process``, docs/performance.md). The
+    commands of :data:`BLAS_BOUND_COMMANDS` keep the default.
 
     Parameters
     ----------

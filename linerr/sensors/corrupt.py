@@ -269,6 +269,22 @@ def _given_markov(seq: Array | None, n: int, sigma: Array, label: str) -> Array 
     return arr
 
 
+def _deferred_kernel(
+    name: str, args: tuple[Any, ...], increments: Array, out: Array | None, label: str
+) -> Callable[[], Array]:
+    """The call of a sensor kernel on ``args``: it writes the output increments (into ``out``
+    when given, else a new array shaped like ``increments``) and returns with the sum of the
+    ``increments`` it read, which is their finiteness check (:func:`_check_sum`)."""
+
+    def run() -> Array:
+        target = np.empty_like(increments) if out is None else out
+        result, total = kernel(name)(*args, target)
+        _check_sum(total, increments, label)
+        return result
+
+    return run
+
+
 def _gyro_call(
     dth: Array,
     dv: Array,
@@ -289,12 +305,7 @@ def _gyro_call(
     args = (dth, dv, dt, c.g_mis, b0, b1, beta, c.g_bias, c.g_D, c.g_E, c.g_K, c.g_J, wdot,
             c.g_arw, noise, c.g_w, c.g_q0, c.g_sf, markov)  # fmt: skip
 
-    def run() -> Array:
-        result, total = kernel("gyro_kernel")(*args, np.empty_like(dth) if out is None else out)
-        _check_sum(total, dth, "delta_theta")
-        return result
-
-    return run
+    return _deferred_kernel("gyro_kernel", args, dth, out, "delta_theta")
 
 
 def _accel_call(
@@ -313,12 +324,7 @@ def _accel_call(
     args = (dv, dt, c.a_limit, c.a_mis, b0, b1, beta, c.a_bias, c.a_vrw, noise, c.a_nl, c.a_cc,
             c.a_w, c.a_q0, c.a_sf, markov)  # fmt: skip
 
-    def run() -> Array:
-        result, total = kernel("accel_kernel")(*args, np.empty_like(dv) if out is None else out)
-        _check_sum(total, dv, "delta_v")
-        return result
-
-    return run
+    return _deferred_kernel("accel_kernel", args, dv, out, "delta_v")
 
 
 def corrupt_increments(
